@@ -106,6 +106,45 @@ class LayeredCanvas<P extends { width: number; height: number }> {
   }
 }
 
+/** What the moment plane and the heat maps hold: a model, a file's track, a time. */
+interface ModelTrackState {
+  model: ModelViewColumns | null;
+  track: SurfaceTrack | null;
+  current_s: number | null;
+}
+
+/**
+ * The handle both plane views give the app: new data re-describes the canvas and re-plans it,
+ * a new time only repaints the overlay.
+ */
+function modelTrackHandle<P extends { width: number; height: number }>(
+  state: ModelTrackState,
+  layered: LayeredCanvas<P>,
+  describe: () => void,
+) {
+  return {
+    setModel(model: ModelViewColumns | null) {
+      state.model = model;
+      describe();
+      layered.invalidate();
+    },
+    setTrack(track: SurfaceTrack | null) {
+      state.track = track;
+      describe();
+      layered.invalidate();
+    },
+    setCurrent(t_s: number | null) {
+      if (t_s === state.current_s) return;
+      state.current_s = t_s;
+      layered.overlay();
+    },
+    get plan() {
+      return layered.plan;
+    },
+    drawNow: () => layered.drawNow(),
+  };
+}
+
 export interface MomentPlaneView {
   setModel(model: ModelViewColumns | null): void;
   setTrack(track: SurfaceTrack | null): void;
@@ -143,27 +182,7 @@ export function mountMomentPlane(canvas: HTMLCanvasElement): MomentPlaneView {
     state.pointer = null;
     layered.overlay();
   });
-  return {
-    setModel(model) {
-      state.model = model;
-      describe();
-      layered.invalidate();
-    },
-    setTrack(track) {
-      state.track = track;
-      describe();
-      layered.invalidate();
-    },
-    setCurrent(t_s) {
-      if (t_s === state.current_s) return;
-      state.current_s = t_s;
-      layered.overlay();
-    },
-    get plan() {
-      return layered.plan;
-    },
-    drawNow: () => layered.drawNow(),
-  };
+  return modelTrackHandle(state, layered, describe);
 }
 
 export interface HeatMapView {
@@ -192,27 +211,7 @@ export function mountHeatMap(canvas: HTMLCanvasElement, param: ParamName): HeatM
         (pulses ? `, with the ${pulses} pulses of the file on top` : ''),
     );
   };
-  return {
-    setModel(model) {
-      state.model = model;
-      describe();
-      layered.invalidate();
-    },
-    setTrack(track) {
-      state.track = track;
-      describe();
-      layered.invalidate();
-    },
-    setCurrent(t_s) {
-      if (t_s === state.current_s) return;
-      state.current_s = t_s;
-      layered.overlay();
-    },
-    get plan() {
-      return layered.plan;
-    },
-    drawNow: () => layered.drawNow(),
-  };
+  return modelTrackHandle(state, layered, describe);
 }
 
 export type TimelineData = Omit<TimelineInput, 'playhead_s'>;
