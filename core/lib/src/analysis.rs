@@ -80,11 +80,6 @@ impl Analyzer {
         self.reference_peak = if peak.is_finite() { peak.abs() } else { 0.0 };
     }
 
-    /// The input resampled to [`ANALYSIS_RATE_HZ`] (and DC-blocked) by the last call.
-    pub fn analysis_signal(&self) -> &[f32] {
-        &self.x_analysis
-    }
-
     /// Analyse mono samples at `sample_rate_hz` ([`MIN_RATE_HZ`]–[`MAX_RATE_HZ`]).
     pub fn analyze(&mut self, samples: &[f32], sample_rate_hz: u32) -> Result<Analysis> {
         self.analyze_with_progress(samples, sample_rate_hz, &mut |_| true)

@@ -40,12 +40,8 @@ impl FrameAnalyzer {
         FrameAnalyzer { rate_hz, window, fft: RealPairFft::new(n_fft) }
     }
 
-    /// Features of the frame centred at sample `centre`; level from the `hop` samples around it.
-    pub fn frame(&mut self, x: &[f32], centre: usize, hop: usize) -> FrameSpectrum {
-        self.frame_pair(x, centre, centre, hop).0
-    }
-
-    /// Features of two frames with one transform.
+    /// Features of the frames centred at samples `centre_a` and `centre_b` (one transform for
+    /// both); each frame's level comes from the `hop` samples around its centre.
     pub fn frame_pair(
         &mut self,
         x: &[f32],
