@@ -1,6 +1,10 @@
-// Messages between the page and the analysis worker, and the column-oriented analysis they
-// carry. Every message has a `type` tag so each side handles them with an exhaustive switch
-// (see `assertNever`), never with string if-chains.
+// The one message protocol between the page (web/ui/lipsurf.ts) and the lipsurf worker
+// (web/worker/lipsurf.worker.ts), and the column-oriented data it carries. Every message has
+// a `type` tag; both sides handle them with an exhaustive switch (see `assertNever`), and each
+// request type has exactly one reply type (`ReplyTo`), so a caller gets a typed answer.
+//
+// The worker keeps the loaded file's analysis, so `animate` with another model or other
+// settings re-runs only the stages it touches; `analyze` and `model-view` leave it alone.
 
 /** Segment kinds in the order of the WASM facade's codes (0, 1, 2). */
 export const SEGMENT_KINDS = ['silence', 'voiced', 'unvoiced'] as const;
@@ -43,115 +47,60 @@ export interface PcmAudio {
  */
 export type SampleSource = 'wav-reader' | 'browser-decoder';
 
-/** Page → worker. */
-export type ToWorker = {
-  type: 'analyze';
-  id: number;
-  /** The file's bytes when it looks like a WAV file; read by the core's WAV reader first. */
-  wav: ArrayBuffer | null;
-  /** Browser-decoded mono audio; used when `wav` is null or the core cannot read it. */
-  pcm: PcmAudio | null;
-} | ModelViewRequest;
-
-/** Worker → page. */
-export type FromWorker =
-  | { type: 'ready' }
-  | { type: 'progress'; id: number; fraction: number }
-  | {
-      type: 'result';
-      id: number;
-      analysis: AnalysisColumns;
-      source: SampleSource;
-      /**
-       * Why the core's WAV reader refused a file that the browser then decoded (for example
-       * "the file is truncated"), so the page can say so; null otherwise.
-       */
-      wavReaderError: string | null;
-      /** Time spent in the WASM analysis alone (decoding excluded). */
-      analysisMs: number;
-    }
-  | {
-      type: 'error';
-      /** The request that failed, or null when the worker itself could not start. */
-      id: number | null;
-      message: string;
-      /**
-       * The WASM instance trapped (a panic aborts it) and cannot be trusted again: the page
-       * must replace the worker.
-       */
-      fatal: boolean;
-    }
-  | ModelViewResult;
-
-/** Transferable buffers of a message, so big arrays move instead of being copied. */
-export function transferablesOf(message: ToWorker | FromWorker): ArrayBuffer[] {
-  const buffers: ArrayBufferLike[] = [];
-  switch (message.type) {
-    case 'analyze':
-      if (message.wav) buffers.push(message.wav);
-      if (message.pcm) buffers.push(message.pcm.samples.buffer);
-      break;
-    case 'result': {
-      const { pulses, segments } = message.analysis;
-      buffers.push(
-        pulses.t_s.buffer,
-        pulses.period_s.buffer,
-        pulses.f0_hz.buffer,
-        pulses.mean_khz.buffer,
-        pulses.variance_khz2.buffer,
-        segments.start_s.buffer,
-        segments.end_s.buffer,
-        segments.kind.buffer,
-      );
-      break;
-    }
-    case 'model-view':
-      buffers.push(...modelViewBuffers(message));
-      break;
-    case 'ready':
-    case 'progress':
-    case 'error':
-      break;
-    default:
-      assertNever(message);
-  }
-  // A buffer may only be listed once, and a SharedArrayBuffer cannot be transferred.
-  return [...new Set(buffers)].filter((b): b is ArrayBuffer => b instanceof ArrayBuffer);
+/** Per-block minimum and maximum of the samples: the waveform at a coarse, fixed resolution. */
+export interface WaveformPeaks {
+  /** Seconds per block. */
+  blockS: number;
+  min: Float32Array;
+  max: Float32Array;
 }
 
-/** Compile-time exhaustiveness check for switches over a discriminated union. */
-export function assertNever(value: never): never {
-  throw new Error(`unexpected message: ${JSON.stringify(value)}`);
+/** The timeline settings the page exposes (a subset of the core's `TimelineSettings`). */
+export interface TimelineSettingsPatch {
+  /** Frames per second, 12–120. */
+  fps?: number;
+  /** σ of the zero-phase Gaussian, seconds (0 = off). */
+  smoothing_s?: number;
+  /** Silences shorter than this are bridged; longer ones close the mouth. */
+  short_silence_s?: number;
+  /** Speech shorter than this does not move the mouth. */
+  min_speech_s?: number;
+  /** Close the lips for b, m, p found in the audio. */
+  detect_closures?: boolean;
 }
 
-/** Number of segments of each kind. Unknown codes are counted nowhere. */
-export function segmentCounts(kind: Uint8Array): Record<SegmentKind, number> {
-  const counts: Record<SegmentKind, number> = { silence: 0, voiced: 0, unvoiced: 0 };
-  for (const code of kind) {
-    const name = SEGMENT_KINDS[code];
-    if (name !== undefined) counts[name] += 1;
-  }
-  return counts;
+/** The text exports, by the CLI's names. */
+export const TEXT_EXPORTS = ['json', 'csv', 'rhubarb-tsv', 'rhubarb-json', 'rhubarb-xml', 'dat'] as const;
+export type TextExportFormat = (typeof TEXT_EXPORTS)[number];
+
+/** The animation frames and the spans that shaped them, column by column. */
+export interface TimelineColumns {
+  fps: number;
+  duration_s: number;
+  /** End of the last frame (≥ duration_s). */
+  end_s: number;
+  /** Frame k is shown from t_s[k] = k / fps to (k + 1) / fps. */
+  t_s: Float64Array;
+  jaw: Float32Array;
+  flare: Float32Array;
+  edges: Float32Array;
+  corners: Float32Array;
+  /** How far a closure holds the lips shut in each frame (0‥1). */
+  closure: Float32Array;
+  closures: { start_s: Float64Array; end_s: Float64Array; /** 1 detected, 0 marker */ detected: Uint8Array };
+  utterances: { start_s: Float64Array; end_s: Float64Array };
 }
 
-/** Total seconds covered by segments of each kind. */
-export function segmentSeconds(segments: SegmentColumns): Record<SegmentKind, number> {
-  const seconds: Record<SegmentKind, number> = { silence: 0, voiced: 0, unvoiced: 0 };
-  segments.kind.forEach((code, i) => {
-    const name = SEGMENT_KINDS[code];
-    if (name !== undefined) seconds[name] += (segments.end_s[i] ?? 0) - (segments.start_s[i] ?? 0);
-  });
-  return seconds;
+/** The model's mouth values per pulse (same order as the analysis' pulses). */
+export interface PulseValues {
+  jaw: Float32Array;
+  flare: Float32Array;
+  edges: Float32Array;
+  corners: Float32Array;
 }
 
-/** Capture worklet → page: a chunk of mono input. */
-export type CaptureMessage = {
-  type: 'chunk';
-  samples: Float32Array;
-  sampleRateHz: number;
-  /** AudioContext `currentTime` of the render quantum that completed the chunk. */
-  quantumTimeS: number;
-};
+/** What a model choice is: null for the built-in model, else a lipsurf-model document. */
+export type ModelJson = string | null;
 
 /** What the views draw of a model (the WASM facade's `ModelView`), column by column. */
 export interface ModelViewColumns {
@@ -190,40 +139,304 @@ export interface SurfaceTrack {
   values: Float32Array;
 }
 
-/** Page → worker: the model's view data, and optionally a track placed on it. */
+/** What the protocol needs of a Blob (a File is one; this realm-neutral module has no DOM types). */
+export interface BlobLike {
+  readonly size: number;
+  arrayBuffer(): Promise<ArrayBuffer>;
+}
+
+/** The audio of a request: WAV bytes (read by the core's WAV reader first) and/or decoded mono samples. */
+export interface AudioPayload {
+  /** The file's bytes when it looks like a WAV file; a Blob is read in the worker, off the page's thread. */
+  wav: BlobLike | ArrayBuffer | null;
+  /** Browser-decoded mono audio; used when `wav` is null or the core cannot read it. */
+  pcm: PcmAudio | null;
+  /** Why the core's WAV reader refused this file on an earlier try (kept for the answer). */
+  wavReaderError?: string | null;
+}
+
+// ---------------------------------------------------------------- page → worker
+
+/** Analyse a file and build its animation; the worker keeps it as the loaded file. */
+export type LoadRequest = {
+  type: 'load';
+  id: number;
+  model: ModelJson;
+  settings: TimelineSettingsPatch;
+  /** Blocks of the waveform envelope to return (0: none). */
+  peakBlockSamples: number;
+} & AudioPayload;
+
+/** Re-animate the loaded file with another model or other settings. */
+export type AnimateRequest = { type: 'animate'; id: number; model: ModelJson; settings: TimelineSettingsPatch };
+
+/** Analyse audio with the default analysis settings, leaving the loaded file alone (the CLI's contract). */
+export type AnalyzeRequest = { type: 'analyze'; id: number } & AudioPayload;
+
+/** The model's view data, and optionally a track placed on it. */
 export type ModelViewRequest = {
   type: 'model-view';
   id: number;
   /** A lipsurf-model document, or null for the built-in model. */
-  modelJson: string | null;
+  modelJson: ModelJson;
   gridNx: number;
   gridNy: number;
-  track: Pick<PulseColumns, 't_s' | 'period_s' | 'mean_khz' | 'variance_khz2'> | null;
+  /** The loaded file's pulses are placed on the model (no need to send them back). */
+  trackOfLoaded: boolean;
 };
 
-/** Worker → page: the answer to a ModelViewRequest. */
-export type ModelViewResult = { type: 'model-view'; id: number; view: ModelViewColumns; track: SurfaceTrack | null };
+/** The loaded file's timeline in one of the text formats. */
+export type ExportRequest = { type: 'export'; id: number; format: TextExportFormat; soundFile: string };
 
-/** Buffers of a model-view message (for transferablesOf). */
-export function modelViewBuffers(message: ModelViewRequest | ModelViewResult): ArrayBufferLike[] {
-  if ('view' in message) {
-    const v = message.view;
-    const buffers: ArrayBufferLike[] = [
-      v.soundCenters.buffer,
-      v.soundSpreads.buffer,
-      v.soundValues.buffer,
-      v.clusterPoints.buffer,
-      v.clusterPointSounds.buffer,
-      v.vertices.buffer,
-      v.vertexIsData.buffer,
-      v.triangles.buffer,
-      v.rect.buffer,
-      v.grid.planes.buffer,
-    ];
-    const t = message.track;
-    if (t) buffers.push(t.t_s.buffer, t.period_s.buffer, t.xy.buffer, t.values.buffer);
-    return buffers;
-  }
-  const t = message.track;
-  return t ? [t.t_s.buffer, t.period_s.buffer, t.mean_khz.buffer, t.variance_khz2.buffer] : [];
+/** Every frame of the loaded timeline in one PNG grid. */
+export type SpriteSheetRequest = { type: 'sprite-sheet'; id: number; framePx: number; image: string };
+
+export type ToWorker =
+  | LoadRequest
+  | AnimateRequest
+  | AnalyzeRequest
+  | ModelViewRequest
+  | ExportRequest
+  | SpriteSheetRequest;
+
+// ---------------------------------------------------------------- worker → page
+
+export interface Animated {
+  timeline: TimelineColumns;
+  pulseValues: PulseValues;
+  modelName: string;
+  /** Set when the file was (re-)analysed for this answer (a new file, or a model with other analysis settings). */
+  analysis: AnalysisColumns | null;
+  source: SampleSource;
+  wavReaderError: string | null;
+  /** The waveform envelope (load only, when asked for). */
+  peaks: WaveformPeaks | null;
+  /** Time spent reading the WAV file in the worker (0 when it came decoded). */
+  readMs: number;
+  /** Time spent in the WASM analysis alone, when it ran. */
+  analysisMs: number;
+  /** Time spent predicting and building the timeline. */
+  timelineMs: number;
 }
+
+export type AnimatedReply = { type: 'animated'; id: number } & Animated;
+
+export type AnalysedReply = {
+  type: 'analysed';
+  id: number;
+  analysis: AnalysisColumns;
+  source: SampleSource;
+  wavReaderError: string | null;
+  analysisMs: number;
+};
+
+export type ModelViewReply = { type: 'model-view'; id: number; view: ModelViewColumns; track: SurfaceTrack | null };
+
+export type ExportedReply = { type: 'exported'; id: number; text: string; mime: string; extension: string };
+
+export type SpriteSheetReply = { type: 'sprite-sheet'; id: number; png: ArrayBuffer; indexJson: string };
+
+export type ErrorReply = {
+  type: 'error';
+  /** The request that failed, or null when the worker itself could not start. */
+  id: number | null;
+  message: string;
+  /**
+   * The WASM instance trapped (a panic aborts it) and cannot be trusted again: the page
+   * must replace the worker.
+   */
+  fatal: boolean;
+  /** The core's WAV reader refused the bytes and no decoded samples came with them: send `pcm`. */
+  needsPcm: boolean;
+};
+
+export type FromWorker =
+  | { type: 'ready' }
+  | { type: 'progress'; id: number; fraction: number }
+  | AnimatedReply
+  | AnalysedReply
+  | ModelViewReply
+  | ExportedReply
+  | SpriteSheetReply
+  | ErrorReply;
+
+/** The successful answer to each request type. */
+export interface Replies {
+  load: AnimatedReply;
+  animate: AnimatedReply;
+  analyze: AnalysedReply;
+  'model-view': ModelViewReply;
+  export: ExportedReply;
+  'sprite-sheet': SpriteSheetReply;
+}
+export type ReplyTo<R extends ToWorker> = Replies[R['type']];
+
+/** The reply type that answers `request` (a reply of another type is a protocol error). */
+export const REPLY_TYPE: { [K in ToWorker['type']]: Replies[K]['type'] } = {
+  load: 'animated',
+  animate: 'animated',
+  analyze: 'analysed',
+  'model-view': 'model-view',
+  export: 'exported',
+  'sprite-sheet': 'sprite-sheet',
+};
+
+// ---------------------------------------------------------------- transfer lists
+
+function analysisBuffers(a: AnalysisColumns, out: ArrayBufferLike[]): void {
+  const p = a.pulses;
+  out.push(p.t_s.buffer, p.period_s.buffer, p.f0_hz.buffer, p.mean_khz.buffer, p.variance_khz2.buffer);
+  out.push(a.segments.start_s.buffer, a.segments.end_s.buffer, a.segments.kind.buffer);
+}
+
+function timelineBuffers(t: TimelineColumns, out: ArrayBufferLike[]): void {
+  out.push(t.t_s.buffer, t.jaw.buffer, t.flare.buffer, t.edges.buffer, t.corners.buffer, t.closure.buffer);
+  out.push(t.closures.start_s.buffer, t.closures.end_s.buffer, t.closures.detected.buffer);
+  out.push(t.utterances.start_s.buffer, t.utterances.end_s.buffer);
+}
+
+function modelViewBuffers(m: ModelViewReply, out: ArrayBufferLike[]): void {
+  const v = m.view;
+  out.push(v.soundCenters.buffer, v.soundSpreads.buffer, v.soundValues.buffer, v.clusterPoints.buffer);
+  out.push(v.clusterPointSounds.buffer, v.vertices.buffer, v.vertexIsData.buffer, v.triangles.buffer);
+  out.push(v.rect.buffer, v.grid.planes.buffer);
+  const t = m.track;
+  if (t) out.push(t.t_s.buffer, t.period_s.buffer, t.xy.buffer, t.values.buffer);
+}
+
+/** Transferable buffers of a message, so big arrays move instead of being copied. */
+export function transferablesOf(message: ToWorker | FromWorker): ArrayBuffer[] {
+  const buffers: ArrayBufferLike[] = [];
+  switch (message.type) {
+    case 'load':
+    case 'analyze':
+      if (message.wav instanceof ArrayBuffer) buffers.push(message.wav);
+      if (message.pcm) buffers.push(message.pcm.samples.buffer);
+      break;
+    case 'animated': {
+      timelineBuffers(message.timeline, buffers);
+      const v = message.pulseValues;
+      buffers.push(v.jaw.buffer, v.flare.buffer, v.edges.buffer, v.corners.buffer);
+      if (message.analysis) analysisBuffers(message.analysis, buffers);
+      if (message.peaks) buffers.push(message.peaks.min.buffer, message.peaks.max.buffer);
+      break;
+    }
+    case 'analysed':
+      analysisBuffers(message.analysis, buffers);
+      break;
+    case 'model-view':
+      if ('view' in message) modelViewBuffers(message, buffers);
+      break;
+    case 'sprite-sheet':
+      if ('png' in message) buffers.push(message.png);
+      break;
+    case 'animate':
+    case 'export':
+    case 'exported':
+    case 'ready':
+    case 'progress':
+    case 'error':
+      break;
+    default:
+      assertNever(message);
+  }
+  // A buffer may only be listed once, and a SharedArrayBuffer cannot be transferred.
+  return [...new Set(buffers)].filter((b): b is ArrayBuffer => b instanceof ArrayBuffer);
+}
+
+/** Compile-time exhaustiveness check for switches over a discriminated union. */
+export function assertNever(value: never): never {
+  throw new Error(`unexpected message: ${JSON.stringify(value)}`);
+}
+
+// ---------------------------------------------------------------- helpers on the data
+
+/** Number of segments of each kind. Unknown codes are counted nowhere. */
+export function segmentCounts(kind: Uint8Array): Record<SegmentKind, number> {
+  const counts: Record<SegmentKind, number> = { silence: 0, voiced: 0, unvoiced: 0 };
+  for (const code of kind) {
+    const name = SEGMENT_KINDS[code];
+    if (name !== undefined) counts[name] += 1;
+  }
+  return counts;
+}
+
+/** Total seconds covered by segments of each kind. */
+export function segmentSeconds(segments: SegmentColumns): Record<SegmentKind, number> {
+  const seconds: Record<SegmentKind, number> = { silence: 0, voiced: 0, unvoiced: 0 };
+  segments.kind.forEach((code, i) => {
+    const name = SEGMENT_KINDS[code];
+    if (name !== undefined) seconds[name] += (segments.end_s[i] ?? 0) - (segments.start_s[i] ?? 0);
+  });
+  return seconds;
+}
+
+/** Mouth parameters in the core's order and ranges (jaw 0‥1, the others −1‥1). */
+export interface MouthParams {
+  jaw: number;
+  flare: number;
+  edges: number;
+  corners: number;
+}
+
+/** Index of the frame on screen at `t_s` (the core's `Timeline::frame_index_at`). */
+export function frameIndexAt(timeline: Pick<TimelineColumns, 'fps' | 't_s'>, t_s: number): number {
+  const last = Math.max(0, timeline.t_s.length - 1);
+  if (!(t_s > 0)) return 0;
+  return Math.min(last, Math.floor(t_s * timeline.fps + 1e-9));
+}
+
+/** Writes frame `k`'s mouth into `out` (no allocation: the playback loop calls it every frame). */
+export function frameParamsInto(timeline: TimelineColumns, k: number, out: MouthParams): MouthParams {
+  out.jaw = timeline.jaw[k] ?? 0;
+  out.flare = timeline.flare[k] ?? 0;
+  out.edges = timeline.edges[k] ?? 0;
+  out.corners = timeline.corners[k] ?? 0;
+  return out;
+}
+
+/** The mouth at `t_s`: the frame on screen then (frames are held, as an animator's export shows them). */
+export function paramsAt(timeline: TimelineColumns, t_s: number): MouthParams {
+  return frameParamsInto(timeline, frameIndexAt(timeline, t_s), { jaw: 0, flare: 0, edges: 0, corners: 0 });
+}
+
+/** Samples per block of WaveformPeaks (5.8 ms at 44.1 kHz; a 10-min file gives 100 k blocks). */
+export const PEAK_BLOCK_SAMPLES = 256;
+
+/** Min/max per block of `blockSamples` samples (the last block may be shorter). */
+export function waveformPeaks(
+  samples: ArrayLike<number>,
+  sampleRateHz: number,
+  blockSamples = PEAK_BLOCK_SAMPLES,
+): WaveformPeaks {
+  const size = Math.max(1, Math.floor(blockSamples));
+  const blocks = Math.ceil(samples.length / size);
+  const peaks = { blockS: sampleRateHz > 0 ? size / sampleRateHz : 0, min: new Float32Array(blocks), max: new Float32Array(blocks) };
+  peaksInto(samples, size, 0, blocks, peaks);
+  return peaks;
+}
+
+/** Fills blocks [first, last) of `peaks` from `samples`. */
+export function peaksInto(samples: ArrayLike<number>, size: number, first: number, last: number, peaks: WaveformPeaks): void {
+  for (let b = first; b < last; b++) {
+    let lo = Infinity;
+    let hi = -Infinity;
+    const end = Math.min(samples.length, (b + 1) * size);
+    for (let i = b * size; i < end; i++) {
+      const v = samples[i]!;
+      if (v < lo) lo = v;
+      if (v > hi) hi = v;
+    }
+    peaks.min[b] = Number.isFinite(lo) ? lo : 0;
+    peaks.max[b] = Number.isFinite(hi) ? hi : 0;
+  }
+}
+
+/** Capture worklet → page: a chunk of mono input. */
+export type CaptureMessage = {
+  type: 'chunk';
+  samples: Float32Array;
+  sampleRateHz: number;
+  /** AudioContext `currentTime` of the render quantum that completed the chunk. */
+  quantumTimeS: number;
+};

@@ -1,47 +1,75 @@
-// Turns a picked file into what the analysis worker needs.
+// Turns a picked or dropped file into what the lipsurf engine and the player need, without
+// blocking the page: a WAV file goes to the worker as the File itself (read and decoded by the
+// core there) while the browser decodes it for playback on its own thread; any other format
+// is decoded by the browser and mixed to mono in slices.
 
-import { mixToMono, readWavHeader } from '../shared/audio.ts';
-import type { AnalysisInput } from './analysis-client.ts';
+import { mixToMonoInto, readWavHeader } from '../shared/audio.ts';
+import type { AudioInput, PcmAudio } from './lipsurf.ts';
 
 /** Rate used for formats whose own rate cannot be read from a header. */
 const FALLBACK_RATE_HZ = 48_000;
 /** The range of rates a BaseAudioContext accepts in every current browser. */
 const CONTEXT_RATE_HZ = { min: 8_000, max: 96_000 } as const;
+/** Bytes read to find a WAV file's `fmt ` chunk (after any LIST/bext chunks before it). */
+const HEADER_BYTES = 64 * 1024;
+/** Frames mixed between yields to the event loop (a few ms of work). */
+export const MIX_SLICE_FRAMES = 1 << 19;
 
 export class UserFacingError extends Error {}
 
+export interface OpenedAudio extends AudioInput {
+  /** The browser's decoding, all channels as the file has them, for playback; null when only the core can read it. */
+  decoded: Promise<AudioBuffer | null>;
+}
+
+const nextTask = () => new Promise<void>((resolve) => setTimeout(resolve, 0));
+
+/** Mono samples of `audio` (channels averaged, as the core mixes), made a slice at a time. */
+export async function monoInSlices(audio: AudioBuffer, sliceFrames = MIX_SLICE_FRAMES): Promise<PcmAudio> {
+  const channels = Array.from({ length: audio.numberOfChannels }, (_, c) => audio.getChannelData(c));
+  const out = new Float32Array(audio.length);
+  for (let first = 0; first < out.length; first += sliceFrames) {
+    if (first > 0) await nextTask();
+    const last = Math.min(out.length, first + sliceFrames);
+    mixToMonoInto(
+      channels.map((c) => c.subarray(first, last)),
+      out.subarray(first, last),
+    );
+  }
+  return { samples: out, sampleRateHz: audio.sampleRate };
+}
+
 /**
- * Reads and decodes `file`. The browser's decoder (`decodeAudioData`) checks that the file
- * is audio and decodes every format it knows; a WAV file additionally travels as bytes so
- * the worker can read it with the core's WAV reader, which gives the CLI's samples exactly.
- * Decoding runs at the WAV file's own rate when known, so nothing is resampled twice.
- * `audio` is the decoded buffer for playback (null when only the core could read the file).
+ * Starts reading `file`. The browser's decoder (`decodeAudioData`) checks that the file is
+ * audio and decodes every format it knows, at the WAV file's own rate when known so nothing
+ * is resampled twice. A WAV file also travels as itself to the worker, whose core WAV reader
+ * gives the CLI's samples exactly; the decoded mono samples are only made when needed.
  */
-export async function decodeForAnalysis(
-  file: File,
-): Promise<AnalysisInput & { durationS: number; audio: AudioBuffer | null }> {
-  const bytes = await file.arrayBuffer();
-  if (bytes.byteLength === 0) throw new UserFacingError(`“${file.name}” is empty.`);
-  const header = readWavHeader(bytes);
+export async function openAudio(file: File): Promise<OpenedAudio> {
+  if (file.size === 0) throw new UserFacingError(`“${file.name}” is empty.`);
+  const header = readWavHeader(await file.slice(0, HEADER_BYTES).arrayBuffer());
   const headerRate = header?.sampleRateHz ?? 0;
   const rate =
     headerRate >= CONTEXT_RATE_HZ.min && headerRate <= CONTEXT_RATE_HZ.max ? headerRate : FALLBACK_RATE_HZ;
-  let decoded: AudioBuffer | null = null;
-  try {
-    // decodeAudioData detaches the buffer it is given, so it gets a copy.
-    decoded = await new OfflineAudioContext(1, 1, rate).decodeAudioData(bytes.slice(0));
-  } catch {
-    if (header === null) {
-      throw new UserFacingError(`“${file.name}” could not be decoded as audio. Is it an audio file?`);
-    }
-  }
-  const pcm = decoded
-    ? {
-        samples: mixToMono(Array.from({ length: decoded.numberOfChannels }, (_, c) => decoded.getChannelData(c))),
-        sampleRateHz: decoded.sampleRate,
-      }
-    : null;
-  if (pcm !== null && pcm.samples.length === 0) throw new UserFacingError(`“${file.name}” holds no audio.`);
-  // The decoded buffer is also what plays: all its channels, as the file has them.
-  return { wav: header ? bytes : null, pcm, durationS: decoded?.duration ?? 0, audio: decoded };
+  const decoded = file
+    .arrayBuffer()
+    .then((bytes) => new OfflineAudioContext(1, 1, rate).decodeAudioData(bytes))
+    .then(
+      (audio): AudioBuffer | null => audio,
+      () => {
+        if (header === null) {
+          throw new UserFacingError(`“${file.name}” could not be decoded as audio. Is it an audio file?`);
+        }
+        return null;
+      },
+    );
+  // Without a header the page waits for the decoder anyway; with one, a decode failure shows later.
+  decoded.catch(() => undefined);
+  const pcm = async (): Promise<PcmAudio | null> => {
+    const audio = await decoded;
+    if (audio === null) return null;
+    if (audio.length === 0) throw new UserFacingError(`“${file.name}” holds no audio.`);
+    return monoInSlices(audio);
+  };
+  return { wav: header ? file : null, pcm, decoded };
 }

@@ -2,18 +2,20 @@
 // progress and Cancel), WebAudio playback, the mouth canvas and the readout in sync with
 // the audio clock, the timeline settings and the exports. main.ts wires it to the views.
 
-import type { AnalysisOutcome } from './analysis-client.ts';
-import { UserFacingError } from './decode.ts';
+import { UserFacingError, type OpenedAudio } from './decode.ts';
 import { download, recordVideo, sheetFramePx, stemOf } from './exports.ts';
 import {
   frameIndexAt,
-  Lipsurf,
+  frameParamsInto,
   MouthCanvas,
   paramsAt,
+  PEAK_BLOCK_SAMPLES,
   TEXT_EXPORTS,
   type AnalysisColumns,
-  type AudioInput,
+  type Lipsurf,
+  type Loaded,
   type ModelJson,
+  type MouthParams,
   type TextExportFormat,
   type Timeline,
   type TimelineSettingsPatch,
@@ -21,6 +23,8 @@ import {
 import { Player, outputContextTime, type PlaybackAnchor } from './player.ts';
 
 export interface FlowOptions {
+  /** The page's engine (made at page load, so its worker and WASM are ready before a drop). */
+  engine: Lipsurf;
   /** A file was dropped on the page. */
   onFile: (file: File) => void;
   /** The playback time changed (every animation frame while playing). */
@@ -37,17 +41,37 @@ export interface FlowOptions {
 }
 
 export interface Flow {
-  /** Analyses and animates a decoded file; the buffers of `input` are transferred. */
-  load(
-    fileName: string,
-    input: AudioInput & { audio: AudioBuffer | null },
-    onProgress: (fraction: number) => void,
-  ): Promise<AnalysisOutcome>;
+  /** Analyses and animates an opened file (decoding for playback runs alongside). */
+  load(fileName: string, input: OpenedAudio, onProgress: (fraction: number) => void): Promise<LoadOutcome>;
   seek(t_s: number): void;
   /** The model document in use (null: the built-in model). */
   modelJson(): ModelJson;
   /** Read by the tests' hook. */
   readonly debug: FlowDebug;
+}
+
+/** What a load found, with where its time went. */
+export interface LoadOutcome extends Loaded {
+  /** Drop or pick to the browser's decoding done (it runs beside the worker's work). */
+  decodeMs: number;
+  /** Request to answer of the worker, minus the worker's own read, analysis and timeline time. */
+  transferMs: number;
+}
+
+/** Per-frame figures of the playback loop, in preallocated rings (read by the bench). */
+export interface FrameStats {
+  /** Script time of each animation frame's tick (mouth, readout, views), ms. */
+  workMs: Float64Array;
+  /** Tick start to the first task after the frame's rendering (style, layout, paint included), ms. */
+  frameMs: Float64Array;
+  /**
+   * Audio reaching the speakers at the next animation frame (when the picture drawn in this
+   * one is on screen) minus the media time the picture was drawn for, seconds.
+   */
+  offsetS: Float64Array;
+  /** Frame index of the audio at the next animation frame minus the frame drawn. */
+  frameLag: Int32Array;
+  count: number;
 }
 
 export interface FlowDebug {
@@ -60,6 +84,11 @@ export interface FlowDebug {
   modelName(): string | null;
   /** How late the last video recording was stopped after the end of its sound, seconds. */
   videoStopLate_s(): number | null;
+  /** How the last video was made: 'webcodecs' or 'media-recorder'. */
+  videoEncoder(): string | null;
+  /** Starts recording per-frame figures into rings of `capacity` frames (replacing any earlier). */
+  startFrameStats(capacity: number): void;
+  frameStats(): FrameStats | null;
 }
 
 function element<T extends HTMLElement>(id: string, type: new () => T): T {
@@ -100,7 +129,7 @@ export function mountFlow(options: FlowOptions): Flow {
     videoSize: element('video-size', HTMLSelectElement),
     exportStatus: element('export-status', HTMLElement),
   };
-  const engine = Lipsurf.create();
+  const engine = options.engine;
   const mouth = MouthCanvas.create(el.mouth, 256);
   const player = new Player();
   let current: Current | null = null;
@@ -112,6 +141,19 @@ export function mountFlow(options: FlowOptions): Flow {
   /** The model the last timeline was built with. */
   let shownModel: ModelJson = null;
   let videoStopLate_s: number | null = null;
+  let videoEncoder: string | null = null;
+  /** The pose of the frame on screen, rewritten in place every frame (no allocation). */
+  const pose: MouthParams = { jaw: 0, flare: 0, edges: 0, corners: 0 };
+  let stats: FrameStats | null = null;
+  /** The last tick's start and drawn media time, for the offset of its picture. */
+  let statsPrev = { t_s: NaN, k: -1, startMs: 0, playing: false };
+  const afterRender = new MessageChannel();
+  afterRender.port1.onmessage = () => {
+    if (stats && stats.count > 0) {
+      const i = (stats.count - 1) % stats.frameMs.length;
+      stats.frameMs[i] = performance.now() - statsPrev.startMs;
+    }
+  };
 
   mouth.then(
     (m) => {
@@ -166,14 +208,15 @@ export function mountFlow(options: FlowOptions): Flow {
     const t = player.time_s();
     const timeline = current.timeline;
     const k = frameIndexAt(timeline, t);
-    const p = paramsAt(timeline, t);
+    if (stats) recordFrame(stats, computedAt, t, timeline);
+    frameParamsInto(timeline, k, pose);
     if (k !== lastFrame && mouthCanvas) {
-      mouthCanvas.draw(p);
+      mouthCanvas.draw(pose);
       lastFrame = k;
     }
     const text =
-      `${t.toFixed(3)} s · jaw ${p.jaw.toFixed(3)} · flare ${p.flare.toFixed(3)} · ` +
-      `edges ${p.edges.toFixed(3)} · corners ${p.corners.toFixed(3)}`;
+      `${t.toFixed(3)} s · jaw ${pose.jaw.toFixed(3)} · flare ${pose.flare.toFixed(3)} · ` +
+      `edges ${pose.edges.toFixed(3)} · corners ${pose.corners.toFixed(3)}`;
     if (text !== lastReadout) {
       el.readout.value = text;
       el.readout.dataset['frame'] = String(k);
@@ -183,6 +226,29 @@ export function mountFlow(options: FlowOptions): Flow {
       lastReadout = text;
       options.onTime(t);
     }
+    if (stats) {
+      const i = (stats.count - 1) % stats.workMs.length;
+      stats.workMs[i] = performance.now() - computedAt;
+      statsPrev.t_s = t;
+      statsPrev.k = k;
+      statsPrev.playing = player.playing;
+      afterRender.port2.postMessage(null);
+    }
+  }
+
+  /** Opens this frame's record; closes the previous one's offset with the audio clock now. */
+  function recordFrame(s: FrameStats, startMs: number, t_s: number, timeline: Timeline): void {
+    if (s.count > 0 && statsPrev.playing && player.playing) {
+      const j = (s.count - 1) % s.offsetS.length;
+      s.offsetS[j] = t_s - statsPrev.t_s;
+      s.frameLag[j] = frameIndexAt(timeline, t_s) - statsPrev.k;
+    }
+    const i = s.count % s.workMs.length;
+    s.offsetS[i] = NaN;
+    s.frameLag[i] = 0;
+    s.frameMs[i] = NaN;
+    s.count += 1;
+    statsPrev.startMs = startMs;
   }
   requestAnimationFrame(tick);
 
@@ -198,7 +264,7 @@ export function mountFlow(options: FlowOptions): Flow {
     const run = async () => {
       do {
         again = false;
-        const e = await engine;
+        const e = engine;
         const model = modelJson();
         const result = await e.animate({ model, settings: settings() });
         if (current) {
@@ -238,7 +304,7 @@ export function mountFlow(options: FlowOptions): Flow {
     el.model.value = value;
     if (!current) return;
     try {
-      const e = await engine;
+      const e = engine;
       const result = await e.animate({ model: text, settings: settings() });
       current = { ...current, timeline: result.timeline, modelName: result.modelName };
       show(result.timeline);
@@ -265,7 +331,7 @@ export function mountFlow(options: FlowOptions): Flow {
   });
 
   el.cancel.addEventListener('click', () => {
-    void engine.then((e) => e.cancel());
+    engine.cancel();
   });
 
   // ---- drop anywhere ----
@@ -304,7 +370,7 @@ export function mountFlow(options: FlowOptions): Flow {
   // ---- exports ----
   async function exportCurrent(format: string): Promise<void> {
     if (!current) return;
-    const e = await engine;
+    const e = engine;
     const stem = stemOf(current.fileName);
     if ((TEXT_EXPORTS as readonly string[]).includes(format)) {
       const out = await e.exportText(format as TextExportFormat, current.fileName);
@@ -357,10 +423,27 @@ export function mountFlow(options: FlowOptions): Flow {
   return {
     async load(fileName, input, onProgress) {
       el.cancel.hidden = false;
-      let loaded;
+      const started = performance.now();
+      let loaded: Loaded;
+      let audio: AudioBuffer | null;
+      let decodeMs = 0;
+      let transferMs = 0;
       try {
-        const e = await engine;
-        loaded = await e.load({ wav: input.wav, pcm: input.pcm }, { model: modelJson(), settings: settings(), onProgress });
+        const decoded = input.decoded.then((a) => {
+          decodeMs = performance.now() - started;
+          return a;
+        });
+        const requested = performance.now();
+        const answer = engine
+          .load(
+            { wav: input.wav, pcm: input.pcm },
+            { model: modelJson(), settings: settings(), onProgress, peakBlockSamples: PEAK_BLOCK_SAMPLES },
+          )
+          .then((l) => ({ l, roundTripMs: performance.now() - requested }));
+        const [a, { l, roundTripMs }] = await Promise.all([decoded, answer]);
+        audio = a;
+        loaded = l;
+        transferMs = Math.max(0, roundTripMs - l.readMs - l.analysisMs - l.timelineMs);
       } catch (err) {
         if (messageOf(err) === 'analysis cancelled') {
           throw new UserFacingError(`The analysis of “${fileName}” was cancelled.`);
@@ -369,20 +452,16 @@ export function mountFlow(options: FlowOptions): Flow {
       } finally {
         el.cancel.hidden = true;
       }
-      player.setBuffer(input.audio);
+      player.setBuffer(audio);
       shownModel = modelJson();
-      current = { fileName, audio: input.audio, timeline: loaded.timeline, modelName: loaded.modelName };
+      current = { fileName, audio, timeline: loaded.timeline, modelName: loaded.modelName };
       setControls();
       show(loaded.timeline);
       mouthCanvas?.draw(paramsAt(loaded.timeline, 0));
+      lastFrame = 0;
       // Drop-to-animation-ready ends here: the timeline is shown and the mouth drawn for it.
       performance.mark('lipsurf:animation-ready');
-      return {
-        analysis: loaded.analysis,
-        source: loaded.source,
-        wavReaderError: loaded.wavReaderError,
-        analysisMs: loaded.analysisMs,
-      };
+      return { ...loaded, decodeMs, transferMs };
     },
     seek(t_s) {
       player.seek(t_s);
@@ -397,6 +476,17 @@ export function mountFlow(options: FlowOptions): Flow {
       time_s: () => player.time_s(),
       modelName: () => current?.modelName ?? null,
       videoStopLate_s: () => videoStopLate_s,
+      videoEncoder: () => videoEncoder,
+      startFrameStats(capacity) {
+        stats = {
+          workMs: new Float64Array(capacity),
+          frameMs: new Float64Array(capacity),
+          offsetS: new Float64Array(capacity),
+          frameLag: new Int32Array(capacity),
+          count: 0,
+        };
+      },
+      frameStats: () => stats,
     },
   };
 }

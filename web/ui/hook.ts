@@ -1,17 +1,16 @@
-// The page's test and bench hook, `window.__lipsurf`: the same worker the page uses, reachable
+// The page's test and bench hook, `window.__lipsurf`: the same engine the page uses, reachable
 // from Playwright and from the browser console. Types only; main.ts installs it.
 
-import type { PcmAudio } from '../shared/protocol.ts';
-import type { AnalysisOutcome } from './analysis-client.ts';
-import type { FlowDebug } from './flow.ts';
+import type { FlowDebug, LoadOutcome } from './flow.ts';
+import type { Analysed, PcmAudio } from './lipsurf.ts';
 
 export interface LipsurfHook {
-  /** The last analysis shown on the page. */
-  last: (AnalysisOutcome & { fileName: string }) | null;
-  /** Analyse WAV bytes with the core's reader (the CLI's path). The buffer is transferred. */
-  analyzeWav(bytes: ArrayBuffer): Promise<AnalysisOutcome>;
-  /** Analyse mono samples. The samples' buffer is transferred. */
-  analyzePcm(pcm: PcmAudio): Promise<AnalysisOutcome>;
+  /** The last load shown on the page. */
+  last: (LoadOutcome & { fileName: string }) | null;
+  /** Analyse WAV bytes with the core's reader and default settings (the CLI's path). The buffer is transferred. */
+  analyzeWav(bytes: ArrayBuffer): Promise<Analysed>;
+  /** Analyse mono samples with the default settings. The samples' buffer is transferred. */
+  analyzePcm(pcm: PcmAudio): Promise<Analysed>;
   /** The playback flow: the timeline shown, the audio clock and the playback anchor. */
   flow?: FlowDebug;
 }

@@ -6,34 +6,46 @@
 //   const mouth = await MouthCanvas.create(canvas);
 //   mouth.draw(paramsAt(timeline, 1.5));
 //
-// `Lipsurf` is the long-lived engine behind `analyze`: it keeps the loaded file's analysis in
-// its worker, so `animate()` with another model or other settings re-runs only what changed.
+// `Lipsurf` is the long-lived engine behind `analyze`: one worker (spawned when the engine is
+// made, so its WASM loads while the user picks a file) that keeps the loaded file's analysis,
+// so `animate()` with another model or other settings re-runs only what changed.
 
 import init, { MouthRenderer } from '../pkg/lipsurf_wasm.js';
 import { mixToMono } from '../shared/audio.ts';
 import {
-  lipsurfTransferables,
+  assertNever,
+  REPLY_TYPE,
+  transferablesOf,
+  type AnalysedReply,
   type Animated,
-  type FromLipsurfWorker,
+  type AnalysisColumns,
+  type FromWorker,
   type ModelJson,
+  type ModelViewReply,
+  type MouthParams,
+  type PcmAudio,
+  type Replies,
   type TextExportFormat,
   type TimelineColumns,
   type TimelineSettingsPatch,
-  type ToLipsurfWorker,
-} from '../shared/lipsurf-protocol.ts';
-import { assertNever, type AnalysisColumns, type PcmAudio } from '../shared/protocol.ts';
+  type ToWorker,
+} from '../shared/protocol.ts';
 
-export { frameIndexAt, paramsAt, TEXT_EXPORTS } from '../shared/lipsurf-protocol.ts';
-export type { TimelineColumns as Timeline, TimelineSettingsPatch, TextExportFormat, ModelJson, PulseValues } from '../shared/lipsurf-protocol.ts';
-export type { AnalysisColumns } from '../shared/protocol.ts';
-
-/** Mouth parameters in the core's order and ranges (jaw 0‥1, the others −1‥1). */
-export interface MouthParams {
-  jaw: number;
-  flare: number;
-  edges: number;
-  corners: number;
-}
+export { frameIndexAt, frameParamsInto, paramsAt, PEAK_BLOCK_SAMPLES, TEXT_EXPORTS } from '../shared/protocol.ts';
+export type {
+  AnalysisColumns,
+  ModelJson,
+  ModelViewColumns,
+  MouthParams,
+  PcmAudio,
+  PulseValues,
+  SampleSource,
+  SurfaceTrack,
+  TextExportFormat,
+  TimelineColumns as Timeline,
+  TimelineSettingsPatch,
+  WaveformPeaks,
+} from '../shared/protocol.ts';
 
 export interface AnimateOptions {
   /** A lipsurf-model document (JSON text); absent or null for the built-in model. */
@@ -46,12 +58,21 @@ export interface AnimateOptions {
 
 export interface LoadOptions extends AnimateOptions {
   onProgress?: (fraction: number) => void;
+  /** Return the waveform envelope in blocks of this many samples (0 or absent: none). */
+  peakBlockSamples?: number;
 }
 
-/** Input of `Lipsurf.load`: WAV bytes (read by the core's WAV reader) and/or decoded mono samples. */
+/** Decoded mono samples, or a function that makes them when they are needed. */
+export type PcmSource = PcmAudio | (() => Promise<PcmAudio | null>);
+
+/**
+ * Input of `Lipsurf.load`. A WAV file is best given as the File (Blob) itself: it goes to the
+ * worker without a copy and is read there by the core's WAV reader (the CLI's samples). `pcm`
+ * is used when there is no WAV or the core cannot read it; as a function it is only called then.
+ */
 export interface AudioInput {
-  wav: ArrayBuffer | null;
-  pcm: PcmAudio | null;
+  wav: Blob | ArrayBuffer | null;
+  pcm: PcmSource | null;
 }
 
 /** The answer of a load: the analysis of the file and its animation. */
@@ -59,10 +80,23 @@ export interface Loaded extends Omit<Animated, 'analysis'> {
   analysis: AnalysisColumns;
 }
 
+export type Analysed = Omit<AnalysedReply, 'type' | 'id'>;
+
 interface Pending {
-  resolve: (m: FromLipsurfWorker) => void;
+  expect: FromWorker['type'];
+  resolve: (m: FromWorker) => void;
   reject: (e: Error) => void;
   onProgress: ((fraction: number) => void) | undefined;
+}
+
+/** An error of the worker for one request; `needsPcm` when the core refused WAV bytes that came alone. */
+class WorkerError extends Error {
+  constructor(
+    message: string,
+    readonly needsPcm: boolean,
+  ) {
+    super(message);
+  }
 }
 
 function settingsOf(options: AnimateOptions): TimelineSettingsPatch {
@@ -71,12 +105,8 @@ function settingsOf(options: AnimateOptions): TimelineSettingsPatch {
   return s;
 }
 
-function copyInput(input: AudioInput): AudioInput {
-  return {
-    wav: input.wav ? input.wav.slice(0) : null,
-    pcm: input.pcm ? { samples: input.pcm.samples.slice(), sampleRateHz: input.pcm.sampleRateHz } : null,
-  };
-}
+/** Distributes Omit over a union, so each request keeps its own fields. */
+type Without<T, K extends PropertyKey> = T extends unknown ? Omit<T, K> : never;
 
 /** The analysis engine: one worker holding the loaded file. */
 export class Lipsurf {
@@ -84,32 +114,53 @@ export class Lipsurf {
   private ready!: Promise<void>;
   private nextId = 1;
   private readonly pending = new Map<number, Pending>();
-  /** A copy of the last input that loaded, to restore the worker's state after a cancel. */
-  private lastGood: { input: AudioInput; model: ModelJson; settings: TimelineSettingsPatch } | null = null;
+  /** The last input that loaded (kept without copies), to restore the worker's state after a cancel. */
+  private lastGood: { wav: Blob | null; pcm: PcmSource | null; model: ModelJson; settings: TimelineSettingsPatch } | null =
+    null;
   private stale = false;
 
-  private constructor() {
+  /** Starts the worker at once; `whenReady()` says when its WASM module is loaded. */
+  constructor() {
     this.spawn();
   }
 
   /** Starts the worker and waits until its WASM module is loaded. */
   static async create(): Promise<Lipsurf> {
     const engine = new Lipsurf();
-    await engine.ready;
+    await engine.whenReady();
     return engine;
   }
 
+  whenReady(): Promise<void> {
+    return this.ready;
+  }
+
   /**
-   * Analyses `input` and builds its timeline. The buffers of `input` are transferred. On
-   * failure the previously loaded file stays loaded.
+   * Analyses `input` and builds its timeline. ArrayBuffers in `input` are transferred (a
+   * Blob is not copied at all). On failure the previously loaded file stays loaded.
    */
   async load(input: AudioInput, options: LoadOptions = {}): Promise<Loaded> {
     const model = options.model ?? null;
     const settings = settingsOf(options);
-    const keep = copyInput(input);
-    const answer = await this.request({ type: 'load', id: 0, ...input, model, settings }, options.onProgress);
-    if (answer.type !== 'animated' || answer.analysis === null) throw new Error('unexpected answer to load');
-    this.lastGood = { input: keep, model, settings };
+    const wav = input.wav instanceof ArrayBuffer ? new Blob([input.wav]) : input.wav;
+    const peakBlockSamples = options.peakBlockSamples ?? 0;
+    const pcmNow = input.pcm && typeof input.pcm !== 'function' ? input.pcm : null;
+    // What restores the worker after a cancel: the Blob and the producer as they are; a
+    // PcmAudio value is transferred, so that one case keeps a copy.
+    const keepPcm = pcmNow ? { samples: pcmNow.samples.slice(), sampleRateHz: pcmNow.sampleRateHz } : input.pcm;
+    const base = { type: 'load', model, settings, peakBlockSamples } as const;
+    let answer;
+    try {
+      // A WAV goes alone first: the decoded samples are only made if the core cannot read it.
+      answer = await this.request({ ...base, wav, pcm: wav ? null : await resolvePcm(input.pcm) }, options.onProgress);
+    } catch (e) {
+      if (!(e instanceof WorkerError && e.needsPcm) || !input.pcm) throw e;
+      const pcm = pcmNow ?? (await resolvePcm(input.pcm));
+      if (!pcm) throw new Error(e.message);
+      answer = await this.request({ ...base, wav: null, pcm, wavReaderError: e.message }, options.onProgress);
+    }
+    if (answer.analysis === null) throw new Error('the worker sent no analysis for a new file');
+    this.lastGood = { wav, pcm: keepPcm, model, settings };
     this.stale = false;
     return { ...answer, analysis: answer.analysis };
   }
@@ -119,26 +170,36 @@ export class Lipsurf {
     await this.restoreIfStale();
     const model = options.model ?? null;
     const settings = settingsOf(options);
-    const answer = await this.request({ type: 'animate', id: 0, model, settings });
-    if (answer.type !== 'animated') throw new Error('unexpected answer to animate');
+    const answer = await this.request({ type: 'animate', model, settings });
     if (this.lastGood) this.lastGood = { ...this.lastGood, model, settings };
     return answer;
+  }
+
+  /**
+   * Analyses audio with the core's default analysis settings, leaving the loaded file alone
+   * (the CLI's `analyze`). Buffers are transferred.
+   */
+  async analyzeOnly(input: { wav: Blob | ArrayBuffer | null; pcm: PcmAudio | null }): Promise<Analysed> {
+    const { type: _t, id: _i, ...rest } = await this.request({ type: 'analyze', wav: input.wav, pcm: input.pcm });
+    return rest;
+  }
+
+  /** What the views draw of a model (null: built-in), with the loaded file's pulses placed on it when asked. */
+  async modelView(modelJson: ModelJson, grid: { gridNx: number; gridNy: number }, trackOfLoaded: boolean): Promise<ModelViewReply> {
+    if (trackOfLoaded) await this.restoreIfStale();
+    return this.request({ type: 'model-view', modelJson, ...grid, trackOfLoaded });
   }
 
   /** The current timeline in one of the text formats. */
   async exportText(format: TextExportFormat, soundFile: string): Promise<{ text: string; mime: string; extension: string }> {
     await this.restoreIfStale();
-    const answer = await this.request({ type: 'export', id: 0, format, soundFile });
-    if (answer.type !== 'exported') throw new Error('unexpected answer to export');
-    return answer;
+    return this.request({ type: 'export', format, soundFile });
   }
 
   /** Every frame of the current timeline in one PNG grid, and its JSON index. */
   async spriteSheet(framePx: number, image: string): Promise<{ png: ArrayBuffer; indexJson: string }> {
     await this.restoreIfStale();
-    const answer = await this.request({ type: 'sprite-sheet', id: 0, framePx, image });
-    if (answer.type !== 'sprite-sheet') throw new Error('unexpected answer to sprite-sheet');
-    return answer;
+    return this.request({ type: 'sprite-sheet', framePx, image });
   }
 
   /** Stops a running analysis (its promise rejects with "analysis cancelled"). */
@@ -151,17 +212,21 @@ export class Lipsurf {
 
   private async restoreIfStale(): Promise<void> {
     if (!this.stale || !this.lastGood) return;
-    const { input, model, settings } = this.lastGood;
-    await this.request({ type: 'load', id: 0, ...copyInput(input), model, settings });
+    const { wav, pcm, model, settings } = this.lastGood;
     this.stale = false;
+    await this.load({ wav, pcm }, { model, settings });
   }
 
-  private request(message: ToLipsurfWorker, onProgress?: (fraction: number) => void): Promise<FromLipsurfWorker> {
+  private request<M extends Without<ToWorker, 'id'>>(
+    message: M,
+    onProgress?: (fraction: number) => void,
+  ): Promise<Replies[M['type']]> {
     const id = this.nextId++;
-    const sent = { ...message, id } as ToLipsurfWorker;
+    const sent = { ...message, id } as ToWorker;
     return new Promise((resolve, reject) => {
-      this.pending.set(id, { resolve, reject, onProgress });
-      this.worker.postMessage(sent, lipsurfTransferables(sent));
+      const expect = REPLY_TYPE[sent.type];
+      this.pending.set(id, { expect, resolve: resolve as (m: FromWorker) => void, reject, onProgress });
+      this.worker.postMessage(sent, transferablesOf(sent));
     });
   }
 
@@ -172,14 +237,14 @@ export class Lipsurf {
     });
     this.worker = worker;
     this.ready = new Promise<void>((resolve, reject) => {
-      worker.onmessage = (event: MessageEvent<FromLipsurfWorker>) => this.handle(event.data, resolve, reject);
+      worker.onmessage = (event: MessageEvent<FromWorker>) => this.handle(event.data, resolve, reject);
       worker.onerror = (event: ErrorEvent) => {
         const error = new Error(`the lipsurf worker failed: ${event.message || 'it could not start'}`);
         reject(error);
         this.failAll(error);
       };
     });
-    this.ready.catch(() => undefined);
+    this.ready.catch(() => undefined); // observed through whenReady() and the requests
   }
 
   private failAll(reason: Error): void {
@@ -187,7 +252,15 @@ export class Lipsurf {
     this.pending.clear();
   }
 
-  private handle(message: FromLipsurfWorker, ready: () => void, notReady: (e: Error) => void): void {
+  private settle(id: number, message: FromWorker): void {
+    const p = this.pending.get(id);
+    if (!p) return;
+    this.pending.delete(id);
+    if (message.type === p.expect) p.resolve(message);
+    else p.reject(new Error(`the worker answered ${p.expect} with ${message.type}`));
+  }
+
+  private handle(message: FromWorker, ready: () => void, notReady: (e: Error) => void): void {
     switch (message.type) {
       case 'ready':
         ready();
@@ -196,15 +269,14 @@ export class Lipsurf {
         this.pending.get(message.id)?.onProgress?.(message.fraction);
         break;
       case 'animated':
+      case 'analysed':
+      case 'model-view':
       case 'exported':
-      case 'sprite-sheet': {
-        const p = this.pending.get(message.id);
-        this.pending.delete(message.id);
-        p?.resolve(message);
+      case 'sprite-sheet':
+        this.settle(message.id, message);
         break;
-      }
       case 'error': {
-        const error = new Error(message.message);
+        const error = new WorkerError(message.message, message.needsPcm);
         if (message.id === null) {
           notReady(error);
           this.failAll(error);
@@ -227,9 +299,20 @@ export class Lipsurf {
   }
 }
 
-let shared: Promise<Lipsurf> | null = null;
+async function resolvePcm(pcm: PcmSource | null): Promise<PcmAudio | null> {
+  if (pcm === null) return null;
+  return typeof pcm === 'function' ? pcm() : pcm;
+}
 
-/** Mono samples of an AudioBuffer (channels averaged). */
+let shared: Lipsurf | null = null;
+
+/** The page's one engine (made on first use). */
+export function sharedEngine(): Lipsurf {
+  shared ??= new Lipsurf();
+  return shared;
+}
+
+/** Mono samples of an AudioBuffer (channels averaged, as the core's WAV reader mixes). */
 export function monoOf(audio: AudioBuffer): PcmAudio {
   const channels = Array.from({ length: audio.numberOfChannels }, (_, c) => audio.getChannelData(c));
   return { samples: mixToMono(channels), sampleRateHz: audio.sampleRate };
@@ -237,13 +320,17 @@ export function monoOf(audio: AudioBuffer): PcmAudio {
 
 /** Analyses a decoded voice and returns its mouth timeline (one shared engine per page). */
 export async function analyze(audio: AudioBuffer, options: AnimateOptions = {}): Promise<TimelineColumns> {
-  shared ??= Lipsurf.create();
-  const engine = await shared;
-  const loaded = await engine.load({ wav: null, pcm: monoOf(audio) }, options);
+  const loaded = await sharedEngine().load({ wav: null, pcm: async () => monoOf(audio) }, options);
   return loaded.timeline;
 }
 
 let wasmReady: Promise<unknown> | null = null;
+
+/** Loads the renderer's WASM module in this realm (once per page; later calls share it). */
+export function loadRenderer(): Promise<unknown> {
+  wasmReady ??= init({ module_or_path: new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url) });
+  return wasmReady;
+}
 
 /** The mouth drawn by the core renderer (tiny-skia) into a square canvas of `sizePx`. */
 export class MouthCanvas {
@@ -251,25 +338,24 @@ export class MouthCanvas {
   private readonly image: ImageData;
 
   private constructor(
-    readonly canvas: HTMLCanvasElement,
+    readonly canvas: HTMLCanvasElement | OffscreenCanvas,
     private readonly renderer: MouthRenderer,
   ) {
-    const ctx = canvas.getContext('2d');
+    const ctx = canvas.getContext('2d') as CanvasRenderingContext2D | null;
     if (!ctx) throw new Error('the canvas has no 2D context');
     this.ctx = ctx;
     this.image = new ImageData(renderer.size_px, renderer.size_px);
   }
 
   /** Loads the renderer (once per page) and sizes `canvas` to `sizePx` × `sizePx` pixels. */
-  static async create(canvas: HTMLCanvasElement, sizePx = 256): Promise<MouthCanvas> {
-    wasmReady ??= init({ module_or_path: new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url) });
-    await wasmReady;
+  static async create(canvas: HTMLCanvasElement | OffscreenCanvas, sizePx = 256): Promise<MouthCanvas> {
+    await loadRenderer();
     canvas.width = sizePx;
     canvas.height = sizePx;
     return new MouthCanvas(canvas, new MouthRenderer(sizePx));
   }
 
-  /** Draws one pose. */
+  /** Draws one pose: the renderer writes into one ImageData kept for the canvas, then it is blitted (no allocation). */
   draw(p: MouthParams): void {
     this.renderer.render_into(p.jaw, p.flare, p.edges, p.corners, this.image.data);
     this.ctx.putImageData(this.image, 0, 0);

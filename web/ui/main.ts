@@ -1,14 +1,17 @@
-// The page: pick a file, analyse it in the worker, show the pulse count, the segments and
-// the moment track. The previous file's results stay on screen when a new file fails.
+// The page: pick or drop a file, analyse it through the lipsurf library, show the pulse count,
+// the segments and the views. The previous file's results stay on screen when a new file fails.
 
-import { SEGMENT_KINDS, segmentCounts, type AnalysisColumns } from '../shared/protocol.ts';
-import { AnalysisClient, type AnalysisOutcome } from './analysis-client.ts';
-import { decodeForAnalysis, UserFacingError } from './decode.ts';
-import { mountFlow } from './flow.ts';
+import { SEGMENT_KINDS, segmentCounts } from '../shared/protocol.ts';
+import { openAudio, UserFacingError } from './decode.ts';
+import { mountFlow, type LoadOutcome } from './flow.ts';
 import type { LipsurfHook } from './hook.ts';
+import { loadRenderer, sharedEngine, type AnalysisColumns } from './lipsurf.ts';
 import { PARAMS } from './views/colors.ts';
 import { mountHeatMap, mountMomentPlane, mountTimeline } from './views/mount.ts';
-import { waveformPeaksInSlices } from './views/timelineView.ts';
+
+// The worker and both WASM instances start loading now, while the user picks a file.
+const engine = sharedEngine();
+void loadRenderer().catch(() => undefined);
 
 type PageState = 'loading' | 'idle' | 'busy' | 'done' | 'error';
 
@@ -34,10 +37,10 @@ const fields = {
   source: element('result-source', HTMLElement),
 };
 
-const client = new AnalysisClient();
 let shown: { columns: AnalysisColumns } | null = null;
 // Playback, the mouth, settings and exports (flow.ts, through the lipsurf library); the views follow it.
 const flow = mountFlow({
+  engine,
   onFile: (file) => void analyzeFile(file),
   onTime: (t_s) => showTime(t_s),
   onTimeline: (t) => {
@@ -47,7 +50,7 @@ const flow = mountFlow({
   onError: (message) => showError(message),
   onModel: (modelJson, analysis) => {
     if (analysis) shown = { columns: analysis };
-    void showModelViews(shown?.columns ?? null, modelJson).catch((e: unknown) =>
+    void showModelViews(shown !== null, modelJson).catch((e: unknown) =>
       showError(`the model could not be drawn: ${e instanceof Error ? e.message : e}`),
     );
   },
@@ -80,23 +83,19 @@ function showTime(t_s: number | null): void {
 const VIEW_GRID = { gridNx: 96, gridNy: 64 } as const;
 
 /**
- * Places the analysis' pulses on a model (in the worker) and shows model and track in every
- * view. `modelJson` is a lipsurf-model document, or null for the built-in model: call this
- * again with the new document when the model changes.
+ * Places the loaded file's pulses on a model (in the worker, which holds them) and shows model
+ * and track in every view. `modelJson` is a lipsurf-model document, or null for the built-in
+ * model: call this again with the new document when the model changes.
  */
-async function showModelViews(columns: AnalysisColumns | null, modelJson: string | null = null): Promise<void> {
-  const p = columns?.pulses;
-  const track = p
-    ? { t_s: p.t_s.slice(), period_s: p.period_s.slice(), mean_khz: p.mean_khz.slice(), variance_khz2: p.variance_khz2.slice() }
-    : null;
-  const result = await client.modelView({ modelJson, ...VIEW_GRID, track });
+async function showModelViews(withTrack: boolean, modelJson: string | null = null): Promise<void> {
+  const result = await engine.modelView(modelJson, VIEW_GRID, withTrack);
   for (const view of [plane, ...heatMaps]) {
     view.setModel(result.view);
     view.setTrack(result.track);
   }
 }
 
-function showResults(fileName: string, outcome: AnalysisOutcome): void {
+function showResults(fileName: string, outcome: LoadOutcome): void {
   const a = outcome.analysis;
   const counts = segmentCounts(a.segments.kind);
   fields.file.textContent = fileName;
@@ -112,8 +111,9 @@ function showResults(fileName: string, outcome: AnalysisOutcome): void {
         (outcome.wavReaderError ? ` (the lipsurf WAV reader refused it: ${outcome.wavReaderError})` : '');
   results.hidden = false;
   shown = { columns: a };
-  timeline.set({ duration_s: a.duration_s, segments: a.segments });
-  void showModelViews(a, flow.modelJson()).catch((e: unknown) => showError(`the views could not be drawn: ${e instanceof Error ? e.message : e}`));
+  timeline.set({ duration_s: a.duration_s, segments: a.segments, peaks: outcome.peaks });
+  // The views of the model follow once the mouth is ready (they are not on the drop's critical path).
+  void showModelViews(true, flow.modelJson()).catch((e: unknown) => showError(`the views could not be drawn: ${e instanceof Error ? e.message : e}`));
 }
 
 async function analyzeFile(file: File): Promise<void> {
@@ -121,15 +121,12 @@ async function analyzeFile(file: File): Promise<void> {
   setState('busy', `Decoding ${file.name}…`);
   progress.value = 0;
   try {
-    const input = await decodeForAnalysis(file);
+    const input = await openAudio(file);
     setState('busy', `Analysing ${file.name}…`);
-    // Read before the samples travel to the worker; in slices, so a long file blocks nothing.
-    const peaks = input.pcm ? await waveformPeaksInSlices(input.pcm.samples, input.pcm.sampleRateHz) : null;
     const outcome = await flow.load(file.name, input, (fraction) => {
       progress.value = fraction;
     });
     showResults(file.name, outcome);
-    timeline.set({ peaks });
     hook.last = { ...outcome, fileName: file.name };
     setState('done', `Analysed ${file.name}.`);
   } catch (e) {
@@ -140,8 +137,8 @@ async function analyzeFile(file: File): Promise<void> {
 
 const hook: LipsurfHook = {
   last: null,
-  analyzeWav: (bytes) => client.analyze({ wav: bytes, pcm: null }),
-  analyzePcm: (pcm) => client.analyze({ wav: null, pcm }),
+  analyzeWav: (bytes) => engine.analyzeOnly({ wav: bytes, pcm: null }),
+  analyzePcm: (pcm) => engine.analyzeOnly({ wav: null, pcm }),
   flow: flow.debug,
 };
 window.__lipsurf = hook;
@@ -152,10 +149,10 @@ fileInput.addEventListener('change', () => {
 });
 
 setState('loading', 'Loading the analysis module…');
-client.whenReady().then(
+engine.whenReady().then(
   () => {
     setState('idle', 'Ready. Pick an audio file to analyse.');
-    void showModelViews(null).catch((e: unknown) => showError(`the model could not be drawn: ${e instanceof Error ? e.message : e}`));
+    void showModelViews(false).catch((e: unknown) => showError(`the model could not be drawn: ${e instanceof Error ? e.message : e}`));
   },
   (e: unknown) => showError(e instanceof Error ? e.message : String(e)),
 );

@@ -1,7 +1,9 @@
-// The lipsurf library's worker: analyses a file once, then predicts and builds timelines
-// and exports from the cached analysis, so a change of model or settings re-runs only what
-// it touches (a model with other analysis settings re-analyses the cached samples).
-// A failed load leaves the previous file's state untouched.
+// The lipsurf worker: the page's only worker and its only WASM instance besides the mouth
+// renderer's. It loads the facade once at start-up (the page spawns it at load, not at the
+// drop), reads WAV files itself (a Blob travels without a copy, the bytes are read here, off
+// the page's thread), analyses once per file and analysis settings, then predicts, builds
+// timelines and exports from what it keeps, so a change of model or settings re-runs only the
+// stages it touches. A failed load leaves the previous file's state untouched.
 
 import init, {
   Analyzer,
@@ -10,28 +12,37 @@ import init, {
   export_extension,
   export_mime_type,
   Model,
+  ModelView,
   Prediction,
   type AnalysisResult,
 } from '../pkg/lipsurf_wasm.js';
-import type { AnalysisColumns, PcmAudio, SampleSource } from '../shared/protocol.ts';
-import { assertNever } from '../shared/protocol.ts';
 import {
-  lipsurfTransferables,
-  type FromLipsurfWorker,
+  assertNever,
+  transferablesOf,
+  waveformPeaks,
+  type AnalysisColumns,
+  type AudioPayload,
+  type FromWorker,
   type ModelJson,
+  type ModelViewColumns,
+  type ModelViewRequest,
+  type PcmAudio,
+  type SampleSource,
   type TimelineColumns,
   type TimelineSettingsPatch,
-  type ToLipsurfWorker,
-} from '../shared/lipsurf-protocol.ts';
+  type ToWorker,
+} from '../shared/protocol.ts';
 
 declare const self: DedicatedWorkerGlobalScope;
 
+/** Progress messages are sent at most this often. */
 const PROGRESS_INTERVAL_MS = 50;
 
-function post(message: FromLipsurfWorker): void {
-  self.postMessage(message, lipsurfTransferables(message));
+function post(message: FromWorker): void {
+  self.postMessage(message, transferablesOf(message));
 }
 
+/** A trap (a Rust panic aborts) leaves the instance unusable; everything else is a JsError. */
 function isTrap(e: unknown): boolean {
   return e instanceof WebAssembly.RuntimeError;
 }
@@ -40,6 +51,22 @@ function messageOf(e: unknown): string {
   return e instanceof Error ? e.message : String(e);
 }
 
+/** The core's WAV reader refused the bytes and the request brought no decoded samples. */
+class NeedsPcm extends Error {}
+
+const ready = init({ module_or_path: new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url) });
+ready.then(
+  () => post({ type: 'ready' }),
+  (e: unknown) =>
+    post({
+      type: 'error',
+      id: null,
+      message: `the analysis module did not load: ${messageOf(e)}`,
+      fatal: true,
+      needsPcm: false,
+    }),
+);
+
 /** A model handle and the key it was made from. */
 interface LoadedModel {
   key: ModelJson;
@@ -47,27 +74,24 @@ interface LoadedModel {
   analysisSettings: string;
 }
 
-/** The loaded file: its samples, the analysis under one set of analysis settings, and the stages after it. */
+/** The loaded file: its samples, its analyses (one per analysis settings), and the stages after them. */
 interface FileState {
   pcm: PcmAudio;
   source: SampleSource;
   wavReaderError: string | null;
-  analysisSettings: string;
-  result: AnalysisResult;
-  prediction: { model: Model; value: Prediction } | null;
+  /** Analyses by analysis settings; `current` is the one the prediction and animation come from. */
+  analyses: Map<string, AnalysisResult>;
+  current: string;
+  prediction: { model: Model; settings: string; value: Prediction } | null;
   animation: Animation | null;
 }
 
 let model: LoadedModel | null = null;
 let file: FileState | null = null;
+/** Analyzers by settings JSON ('' = the core's defaults): each owns its FFT plans. */
 const analyzers = new Map<string, Analyzer>();
-
-const ready = init({ module_or_path: new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url) });
-ready.then(
-  () => post({ type: 'ready' }),
-  (e: unknown) =>
-    post({ type: 'error', id: null, message: `the analysis module did not load: ${messageOf(e)}`, fatal: true }),
-);
+/** The last model read for the views, kept while requests name the same document. */
+let modelView: { json: ModelJson; view: ModelView } | null = null;
 
 function modelFor(key: ModelJson): LoadedModel {
   if (model && model.key === key) return model;
@@ -81,7 +105,7 @@ function modelFor(key: ModelJson): LoadedModel {
 function analyzerFor(settingsJson: string): Analyzer {
   let a = analyzers.get(settingsJson);
   if (!a) {
-    a = new Analyzer(settingsJson);
+    a = settingsJson === '' ? new Analyzer() : new Analyzer(settingsJson);
     analyzers.set(settingsJson, a);
   }
   return a;
@@ -118,25 +142,38 @@ function timelineColumns(a: Animation): TimelineColumns {
   };
 }
 
-/** The samples: the core's WAV reading when it can, else the browser's decoding. */
-function samplesOf(wav: ArrayBuffer | null, pcm: PcmAudio | null) {
-  let wavReaderError: string | null = null;
-  if (wav) {
+interface Samples {
+  pcm: PcmAudio;
+  source: SampleSource;
+  wavReaderError: string | null;
+  readMs: number;
+}
+
+/**
+ * The samples: the core's reading of a WAV file when it can (the CLI's samples), else the
+ * browser's decoding, which is more lenient (it reads what a truncated file holds).
+ */
+async function samplesOf(audio: AudioPayload): Promise<Samples> {
+  let wavReaderError = audio.wavReaderError ?? null;
+  if (audio.wav && wavReaderError === null) {
+    const t0 = performance.now();
+    const bytes = audio.wav instanceof ArrayBuffer ? audio.wav : await audio.wav.arrayBuffer();
     try {
-      const decoded = decode_wav(new Uint8Array(wav));
+      const decoded = decode_wav(new Uint8Array(bytes));
       try {
-        const samples = decoded.samples();
-        return { pcm: { samples, sampleRateHz: decoded.sample_rate_hz }, source: 'wav-reader' as const, wavReaderError };
+        const pcm = { samples: decoded.samples(), sampleRateHz: decoded.sample_rate_hz };
+        return { pcm, source: 'wav-reader', wavReaderError: null, readMs: performance.now() - t0 };
       } finally {
         decoded.free();
       }
     } catch (e) {
-      if (isTrap(e) || !pcm) throw e;
+      if (isTrap(e)) throw e;
       wavReaderError = messageOf(e);
+      if (!audio.pcm) throw new NeedsPcm(wavReaderError);
     }
   }
-  if (pcm) return { pcm, source: 'browser-decoder' as const, wavReaderError };
-  throw new Error('the request holds no audio');
+  if (audio.pcm) return { pcm: audio.pcm, source: 'browser-decoder', wavReaderError, readMs: 0 };
+  throw new Error(wavReaderError ?? 'the request holds no audio');
 }
 
 function analyse(id: number, pcm: PcmAudio, settingsJson: string): { result: AnalysisResult; ms: number } {
@@ -149,19 +186,20 @@ function analyse(id: number, pcm: PcmAudio, settingsJson: string): { result: Ana
       post({ type: 'progress', id, fraction });
     }
   });
-  const ms = performance.now() - t0;
-  if (result.pulse_count === 0) {
-    result.free();
-    throw new Error('no voiced speech was found in it (no glottal pulses)');
-  }
-  return { result, ms };
+  return { result, ms: performance.now() - t0 };
 }
 
 function freeFile(f: FileState | null): void {
   if (!f) return;
   f.animation?.free();
   f.prediction?.value.free();
-  f.result.free();
+  for (const r of f.analyses.values()) r.free();
+}
+
+function currentResult(f: FileState): AnalysisResult {
+  const r = f.analyses.get(f.current);
+  if (!r) throw new Error('the loaded file has no analysis');
+  return r;
 }
 
 /** Brings `f` up to date with `m` and `settings`, re-running only the stages that changed. */
@@ -170,55 +208,108 @@ function animate(
   f: FileState,
   m: LoadedModel,
   settings: TimelineSettingsPatch,
-  analysedMs: number | null,
+  extra: { analysisMs: number; readMs: number; peakBlockSamples: number; fresh: boolean },
 ): void {
-  let analysisMs = analysedMs ?? 0;
-  let analysed = analysedMs !== null;
-  if (f.analysisSettings !== m.analysisSettings) {
-    const { result, ms } = analyse(id, f.pcm, m.analysisSettings);
-    f.animation?.free();
+  let analysisMs = extra.analysisMs;
+  let analysed = extra.fresh;
+  if (f.current !== m.analysisSettings) {
+    if (!f.analyses.has(m.analysisSettings)) {
+      const { result, ms } = analyse(id, f.pcm, m.analysisSettings);
+      f.analyses.set(m.analysisSettings, result);
+      analysisMs = ms;
+    }
+    f.current = m.analysisSettings;
     f.prediction?.value.free();
-    f.result.free();
-    Object.assign(f, { result, analysisSettings: m.analysisSettings, prediction: null, animation: null });
-    analysisMs = ms;
+    f.prediction = null;
     analysed = true;
   }
+  const result = currentResult(f);
+  if (result.pulse_count === 0) throw new Error('no voiced speech was found in it (no glottal pulses)');
   const t0 = performance.now();
-  if (!f.prediction || f.prediction.model !== m.model) {
+  if (!f.prediction || f.prediction.model !== m.model || f.prediction.settings !== f.current) {
     f.prediction?.value.free();
-    f.prediction = { model: m.model, value: Prediction.predict(f.result, m.model) };
+    f.prediction = { model: m.model, settings: f.current, value: Prediction.predict(result, m.model) };
   }
-  const animation = Animation.build(f.result, f.prediction.value, JSON.stringify(settings));
+  const animation = Animation.build(result, f.prediction.value, JSON.stringify(settings));
   f.animation?.free();
   f.animation = animation;
   const p = f.prediction.value;
   const pulseValues = { jaw: p.jaw(), flare: p.flare(), edges: p.edges(), corners: p.corners() };
   const timeline = timelineColumns(animation);
   const timelineMs = performance.now() - t0;
+  const peaks = extra.peakBlockSamples > 0 ? waveformPeaks(f.pcm.samples, f.pcm.sampleRateHz, extra.peakBlockSamples) : null;
   post({
     type: 'animated',
     id,
     timeline,
     pulseValues,
     modelName: m.model.name,
-    analysis: analysed ? columns(f.result) : null,
+    analysis: analysed ? columns(result) : null,
     source: f.source,
     wavReaderError: f.wavReaderError,
+    peaks,
+    readMs: extra.readMs,
     analysisMs,
     timelineMs,
   });
 }
 
-async function handle(message: ToLipsurfWorker): Promise<void> {
+/** The views' data of a model, and the loaded file's track placed on it. */
+function answerModelView(request: ModelViewRequest): void {
+  if (!modelView || modelView.json !== request.modelJson) {
+    const view = new ModelView(request.modelJson);
+    modelView?.view.free();
+    modelView = { json: request.modelJson, view };
+  }
+  const v = modelView.view;
+  const viewColumns: ModelViewColumns = {
+    name: v.name,
+    soundIds: v.sound_ids(),
+    soundCenters: v.sound_centers(),
+    soundSpreads: v.sound_spreads(),
+    soundValues: v.sound_values(),
+    clusterPoints: v.cluster_points(),
+    clusterPointSounds: v.cluster_point_sounds(),
+    vertices: v.vertices(),
+    vertexIsData: v.vertex_is_data(),
+    triangles: v.triangles(),
+    rect: v.rect(),
+    grid: { nx: request.gridNx, ny: request.gridNy, planes: v.grid(request.gridNx, request.gridNy) },
+  };
+  let track = null;
+  if (request.trackOfLoaded && file) {
+    const r = currentResult(file);
+    const t_s = r.pulses_t_s();
+    const period_s = r.pulses_period_s();
+    const xy = v.adapt_track(t_s, period_s, r.pulses_mean_khz(), r.pulses_variance_khz2());
+    track = { t_s, period_s, xy, values: v.evaluate_track(xy) };
+  }
+  post({ type: 'model-view', id: request.id, view: viewColumns, track });
+}
+
+async function handle(message: ToWorker): Promise<void> {
   await ready;
   switch (message.type) {
     case 'load': {
       const m = modelFor(message.model);
-      const s = samplesOf(message.wav, message.pcm);
+      const s = await samplesOf(message);
       const { result, ms } = analyse(message.id, s.pcm, m.analysisSettings);
-      const next: FileState = { ...s, analysisSettings: m.analysisSettings, result, prediction: null, animation: null };
+      const next: FileState = {
+        pcm: s.pcm,
+        source: s.source,
+        wavReaderError: s.wavReaderError,
+        analyses: new Map([[m.analysisSettings, result]]),
+        current: m.analysisSettings,
+        prediction: null,
+        animation: null,
+      };
       try {
-        animate(message.id, next, m, message.settings, ms);
+        animate(message.id, next, m, message.settings, {
+          analysisMs: ms,
+          readMs: s.readMs,
+          peakBlockSamples: message.peakBlockSamples,
+          fresh: true,
+        });
       } catch (e) {
         freeFile(next);
         throw e;
@@ -229,13 +320,37 @@ async function handle(message: ToLipsurfWorker): Promise<void> {
     }
     case 'animate': {
       if (!file) throw new Error('no file is loaded');
-      const m = modelFor(message.model);
-      animate(message.id, file, m, message.settings, null);
+      animate(message.id, file, modelFor(message.model), message.settings, {
+        analysisMs: 0,
+        readMs: 0,
+        peakBlockSamples: 0,
+        fresh: false,
+      });
       break;
     }
+    case 'analyze': {
+      const s = await samplesOf(message);
+      const { result, ms } = analyse(message.id, s.pcm, '');
+      try {
+        post({
+          type: 'analysed',
+          id: message.id,
+          analysis: columns(result),
+          source: s.source,
+          wavReaderError: s.wavReaderError,
+          analysisMs: ms,
+        });
+      } finally {
+        result.free();
+      }
+      break;
+    }
+    case 'model-view':
+      answerModelView(message);
+      break;
     case 'export': {
       if (!file?.animation || !file.prediction) throw new Error('no timeline to export');
-      const text = file.animation.export(file.result, file.prediction.value, message.format, message.soundFile);
+      const text = file.animation.export(currentResult(file), file.prediction.value, message.format, message.soundFile);
       post({
         type: 'exported',
         id: message.id,
@@ -261,11 +376,11 @@ async function handle(message: ToLipsurfWorker): Promise<void> {
   }
 }
 
-self.onmessage = (event: MessageEvent<ToLipsurfWorker>) => {
+self.onmessage = (event: MessageEvent<ToWorker>) => {
   const message = event.data;
   handle(message).catch((e: unknown) => {
     const fatal = isTrap(e);
     const text = fatal ? `internal error in the analysis module (${messageOf(e)})` : messageOf(e);
-    post({ type: 'error', id: message.id, message: text, fatal });
+    post({ type: 'error', id: message.id, message: text, fatal, needsPcm: e instanceof NeedsPcm });
   });
 };

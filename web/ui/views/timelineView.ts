@@ -2,52 +2,15 @@
 // unvoiced) as a band, the closures, the four parameter curves and the playhead, plus the
 // x ↔ time mapping used for seeking by click. Pure; views/paint.ts draws the plan.
 
-import { SEGMENT_KINDS, type SegmentColumns } from '../../shared/protocol.ts';
+import { PEAK_BLOCK_SAMPLES, peaksInto, SEGMENT_KINDS, type SegmentColumns, type WaveformPeaks } from '../../shared/protocol.ts';
 import type { Axis, Margins, Rect } from '../plot.ts';
 import { PARAM_COLORS, PARAMS, SEGMENT_COLORS, type ParamName } from './colors.ts';
 import { axisOf, innerArea, linearMap } from './geometry.ts';
 
 export const TIMELINE_MARGINS: Margins = { left: 64, right: 12, top: 8, bottom: 26 };
 
-/** Per-block minimum and maximum of the samples: the waveform at a coarse, fixed resolution. */
-export interface WaveformPeaks {
-  /** Seconds per block. */
-  blockS: number;
-  min: Float32Array;
-  max: Float32Array;
-}
-
-/** Samples per block of WaveformPeaks (5.8 ms at 44.1 kHz; a 10-min file gives 100 k blocks). */
-export const PEAK_BLOCK_SAMPLES = 256;
-
-/** Min/max per block of `blockSamples` samples (the last block may be shorter). */
-export function waveformPeaks(
-  samples: ArrayLike<number>,
-  sampleRateHz: number,
-  blockSamples = PEAK_BLOCK_SAMPLES,
-): WaveformPeaks {
-  const size = Math.max(1, Math.floor(blockSamples));
-  const blocks = Math.ceil(samples.length / size);
-  const peaks = { blockS: sampleRateHz > 0 ? size / sampleRateHz : 0, min: new Float32Array(blocks), max: new Float32Array(blocks) };
-  peaksInto(samples, size, 0, blocks, peaks);
-  return peaks;
-}
-
-/** Fills blocks [first, last) of `peaks` from `samples`. */
-function peaksInto(samples: ArrayLike<number>, size: number, first: number, last: number, peaks: WaveformPeaks): void {
-  for (let b = first; b < last; b++) {
-    let lo = Infinity;
-    let hi = -Infinity;
-    const end = Math.min(samples.length, (b + 1) * size);
-    for (let i = b * size; i < end; i++) {
-      const s = samples[i]!;
-      if (s < lo) lo = s;
-      if (s > hi) hi = s;
-    }
-    peaks.min[b] = Number.isFinite(lo) ? lo : 0;
-    peaks.max[b] = Number.isFinite(hi) ? hi : 0;
-  }
-}
+// The waveform envelope is computed where the samples are (the worker); see shared/protocol.ts.
+export { PEAK_BLOCK_SAMPLES, waveformPeaks, type WaveformPeaks } from '../../shared/protocol.ts';
 
 /** Samples waveformPeaksInSlices reads between yields (about 5 ms of work). */
 export const PEAK_SLICE_SAMPLES = 1 << 20;
