@@ -1,13 +1,13 @@
 // Browser bench of the flow: 60 s of 44.1 kHz speech dropped on the page, timed from the
 // drop event to the animation being ready (decode, analysis, model, timeline and the first
-// mouth picture), and the analysis alone. Prints the figures and writes them next to
-// LIPSURF_BENCH_OUT as flow-bench.json.
+// mouth picture), with where the time went, and the analysis alone. Prints the figures and
+// writes them next to LIPSURF_BENCH_OUT as flow-bench.json.
 
 import { writeFileSync, readFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { expect, test } from '@playwright/test';
 
-const RUNS = 5;
+const RUNS = 7;
 
 test('drop-to-animation-ready for 60 s of speech', async ({ page }) => {
   const input = process.env['LIPSURF_BENCH_WAV'];
@@ -20,35 +20,63 @@ test('drop-to-animation-ready for 60 s of speech', async ({ page }) => {
 
   const figures = await page.evaluate(async (runs) => {
     const bytes = await (await fetch('/__bench/flow.wav')).arrayBuffer();
-    const readyMs: number[] = [];
-    const analysisMs: number[] = [];
+    const rows: Record<string, number>[] = [];
+    const waitFor = (name: string) =>
+      new Promise<void>((resolve) => {
+        const poll = () => (performance.getEntriesByName(name).length ? resolve() : setTimeout(poll, 1));
+        poll();
+      });
     for (let i = 0; i < runs + 1; i++) {
       performance.clearMarks();
       const dt = new DataTransfer();
+      // A new File each run (as a user's new drop): nothing is cached across files.
       dt.items.add(new File([bytes], `speech-${i}.wav`, { type: 'audio/wav' }));
-      const ready = new Promise<void>((resolve) => {
-        const poll = () => (performance.getEntriesByName('lipsurf:animation-ready').length ? resolve() : setTimeout(poll, 1));
-        poll();
-      });
+      const ready = waitFor('lipsurf:animation-ready');
       document.body.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
       await ready;
+      await waitFor('lipsurf:first-paint');
       const m = performance.measure('ready', 'lipsurf:drop', 'lipsurf:animation-ready');
+      const p = performance.measure('paint', 'lipsurf:drop', 'lipsurf:first-paint');
+      // Let the views of the model that follow settle before the next drop.
+      await new Promise((r) => setTimeout(r, 150));
       if (i === 0) continue; // warm-up
-      readyMs.push(m.duration);
-      analysisMs.push(window.__lipsurf!.last!.analysisMs);
+      const last = window.__lipsurf!.last!;
+      rows.push({
+        ready: m.duration,
+        paint: p.duration,
+        decode: last.decodeMs,
+        read: last.readMs,
+        analysis: last.analysisMs,
+        timeline: last.timelineMs,
+        transfer: last.transferMs,
+      });
     }
-    return { readyMs, analysisMs, durationS: window.__lipsurf!.last!.analysis.duration_s };
+    return { rows, durationS: window.__lipsurf!.last!.analysis.duration_s };
   }, RUNS);
-  const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)]!;
+  const median = (v: number[]) => {
+    const s = [...v].sort((a, b) => a - b);
+    return s.length % 2 ? s[(s.length - 1) / 2]! : (s[s.length / 2 - 1]! + s[s.length / 2]!) / 2;
+  };
+  const col = (k: string) => median(figures.rows.map((r) => r[k]!));
   const result = {
     input_s: figures.durationS,
-    drop_to_animation_ready_ms: median(figures.readyMs),
-    analysis_ms: median(figures.analysisMs),
-    runs: figures.readyMs.length,
+    runs: figures.rows.length,
+    drop_to_animation_ready_ms: col('ready'),
+    best_drop_to_animation_ready_ms: Math.min(...figures.rows.map((r) => r['ready']!)),
+    drop_to_first_paint_ms: col('paint'),
+    decode_ms: col('decode'),
+    wav_read_ms: col('read'),
+    analysis_ms: col('analysis'),
+    timeline_ms: col('timeline'),
+    transfer_ms: col('transfer'),
+    all_ready_ms: figures.rows.map((r) => r['ready']!),
   };
   console.log(
     `flow bench: ${result.input_s.toFixed(1)} s of speech: drop-to-animation-ready ${result.drop_to_animation_ready_ms.toFixed(1)} ms ` +
-      `(target ≤ 150 ms), analysis ${result.analysis_ms.toFixed(1)} ms (target ≤ 60 ms), median of ${result.runs}`,
+      `(best ${result.best_drop_to_animation_ready_ms.toFixed(1)}, target ≤ 150 ms), analysis ${result.analysis_ms.toFixed(1)} ms ` +
+      `(target ≤ 60 ms), median of ${result.runs}; decode ${result.decode_ms.toFixed(1)} ms (beside the worker), ` +
+      `WAV read ${result.wav_read_ms.toFixed(1)}, timeline ${result.timeline_ms.toFixed(1)}, transfer ${result.transfer_ms.toFixed(1)}, ` +
+      `first paint at ${result.drop_to_first_paint_ms.toFixed(1)} ms`,
   );
   writeFileSync(join(dirname(output!), 'flow-bench.json'), JSON.stringify(result, null, 2) + '\n');
 });

@@ -131,7 +131,7 @@ describe('animation messages', () => {
       analysis: null,
       source: 'wav-reader',
       wavReaderError: null,
-      peaks: null,
+      samples: null,
       readMs: 0,
       analysisMs: 0,
       timelineMs: 0,
@@ -141,7 +141,7 @@ describe('animation messages', () => {
     assert.deepEqual(transferablesOf({ type: 'animate', id: 2, model: null, settings: { fps: 24 } }), []);
     const wav = new ArrayBuffer(8);
     assert.deepEqual(
-      transferablesOf({ type: 'load', id: 3, wav, pcm: null, model: null, settings: {}, peakBlockSamples: 0 }),
+      transferablesOf({ type: 'load', id: 3, wav, pcm: null, model: null, settings: {}, returnSamples: false }),
       [wav],
     );
   });
@@ -154,6 +154,7 @@ describe('replies', () => {
       animate: 'animated',
       analyze: 'analysed',
       'model-view': 'model-view',
+      peaks: 'peaks',
       export: 'exported',
       'sprite-sheet': 'sprite-sheet',
     });

@@ -163,8 +163,11 @@ export type LoadRequest = {
   id: number;
   model: ModelJson;
   settings: TimelineSettingsPatch;
-  /** Blocks of the waveform envelope to return (0: none). */
-  peakBlockSamples: number;
+  /**
+   * Send back the core's mono samples of a WAV file it read (a mono file's samples are its
+   * playback audio: the page then needs no second decoding).
+   */
+  returnSamples: boolean;
 } & AudioPayload;
 
 /** Re-animate the loaded file with another model or other settings. */
@@ -185,6 +188,9 @@ export type ModelViewRequest = {
   trackOfLoaded: boolean;
 };
 
+/** The loaded file's waveform envelope (asked for after the animation is ready: views are lazy). */
+export type PeaksRequest = { type: 'peaks'; id: number; blockSamples: number };
+
 /** The loaded file's timeline in one of the text formats. */
 export type ExportRequest = { type: 'export'; id: number; format: TextExportFormat; soundFile: string };
 
@@ -196,6 +202,7 @@ export type ToWorker =
   | AnimateRequest
   | AnalyzeRequest
   | ModelViewRequest
+  | PeaksRequest
   | ExportRequest
   | SpriteSheetRequest;
 
@@ -209,8 +216,8 @@ export interface Animated {
   analysis: AnalysisColumns | null;
   source: SampleSource;
   wavReaderError: string | null;
-  /** The waveform envelope (load only, when asked for). */
-  peaks: WaveformPeaks | null;
+  /** The core's mono samples of the file (load with `returnSamples`, read by the WAV reader only). */
+  samples: PcmAudio | null;
   /** Time spent reading the WAV file in the worker (0 when it came decoded). */
   readMs: number;
   /** Time spent in the WASM analysis alone, when it ran. */
@@ -229,6 +236,8 @@ export type AnalysedReply = {
   wavReaderError: string | null;
   analysisMs: number;
 };
+
+export type PeaksReply = { type: 'peaks'; id: number; peaks: WaveformPeaks };
 
 export type ModelViewReply = { type: 'model-view'; id: number; view: ModelViewColumns; track: SurfaceTrack | null };
 
@@ -256,6 +265,7 @@ export type FromWorker =
   | AnimatedReply
   | AnalysedReply
   | ModelViewReply
+  | PeaksReply
   | ExportedReply
   | SpriteSheetReply
   | ErrorReply;
@@ -266,6 +276,7 @@ export interface Replies {
   animate: AnimatedReply;
   analyze: AnalysedReply;
   'model-view': ModelViewReply;
+  peaks: PeaksReply;
   export: ExportedReply;
   'sprite-sheet': SpriteSheetReply;
 }
@@ -277,6 +288,7 @@ export const REPLY_TYPE: { [K in ToWorker['type']]: Replies[K]['type'] } = {
   animate: 'animated',
   analyze: 'analysed',
   'model-view': 'model-view',
+  peaks: 'peaks',
   export: 'exported',
   'sprite-sheet': 'sprite-sheet',
 };
@@ -318,7 +330,7 @@ export function transferablesOf(message: ToWorker | FromWorker): ArrayBuffer[] {
       const v = message.pulseValues;
       buffers.push(v.jaw.buffer, v.flare.buffer, v.edges.buffer, v.corners.buffer);
       if (message.analysis) analysisBuffers(message.analysis, buffers);
-      if (message.peaks) buffers.push(message.peaks.min.buffer, message.peaks.max.buffer);
+      if (message.samples) buffers.push(message.samples.samples.buffer);
       break;
     }
     case 'analysed':
@@ -329,6 +341,9 @@ export function transferablesOf(message: ToWorker | FromWorker): ArrayBuffer[] {
       break;
     case 'sprite-sheet':
       if ('png' in message) buffers.push(message.png);
+      break;
+    case 'peaks':
+      if ('peaks' in message) buffers.push(message.peaks.min.buffer, message.peaks.max.buffer);
       break;
     case 'animate':
     case 'export':

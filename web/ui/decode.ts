@@ -18,8 +18,13 @@ export const MIX_SLICE_FRAMES = 1 << 19;
 export class UserFacingError extends Error {}
 
 export interface OpenedAudio extends AudioInput {
-  /** The browser's decoding, all channels as the file has them, for playback; null when only the core can read it. */
-  decoded: Promise<AudioBuffer | null>;
+  /**
+   * The browser's decoding, all channels as the file has them, for playback; null when only
+   * the core can read it. Started on the first call (a mono WAV file may never need it).
+   */
+  decode(): Promise<AudioBuffer | null>;
+  /** A mono WAV file: the core's samples of it are its playback audio as it is. */
+  monoWav: boolean;
 }
 
 const nextTask = () => new Promise<void>((resolve) => setTimeout(resolve, 0));
@@ -51,25 +56,25 @@ export async function openAudio(file: File): Promise<OpenedAudio> {
   const headerRate = header?.sampleRateHz ?? 0;
   const rate =
     headerRate >= CONTEXT_RATE_HZ.min && headerRate <= CONTEXT_RATE_HZ.max ? headerRate : FALLBACK_RATE_HZ;
-  const decoded = file
-    .arrayBuffer()
-    .then((bytes) => new OfflineAudioContext(1, 1, rate).decodeAudioData(bytes))
-    .then(
-      (audio): AudioBuffer | null => audio,
-      () => {
-        if (header === null) {
-          throw new UserFacingError(`“${file.name}” could not be decoded as audio. Is it an audio file?`);
-        }
-        return null;
-      },
-    );
-  // Without a header the page waits for the decoder anyway; with one, a decode failure shows later.
-  decoded.catch(() => undefined);
+  let decoded: Promise<AudioBuffer | null> | null = null;
+  const decode = () =>
+    (decoded ??= file
+      .arrayBuffer()
+      .then((bytes) => new OfflineAudioContext(1, 1, rate).decodeAudioData(bytes))
+      .then(
+        (audio): AudioBuffer | null => audio,
+        () => {
+          if (header === null) {
+            throw new UserFacingError(`“${file.name}” could not be decoded as audio. Is it an audio file?`);
+          }
+          return null;
+        },
+      ));
   const pcm = async (): Promise<PcmAudio | null> => {
-    const audio = await decoded;
+    const audio = await decode();
     if (audio === null) return null;
     if (audio.length === 0) throw new UserFacingError(`“${file.name}” holds no audio.`);
     return monoInSlices(audio);
   };
-  return { wav: header ? file : null, pcm, decoded };
+  return { wav: header ? file : null, pcm, decode, monoWav: header?.channels === 1 };
 }

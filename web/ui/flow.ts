@@ -9,13 +9,13 @@ import {
   frameParamsInto,
   MouthCanvas,
   paramsAt,
-  PEAK_BLOCK_SAMPLES,
   TEXT_EXPORTS,
   type AnalysisColumns,
   type Lipsurf,
   type Loaded,
   type ModelJson,
   type MouthParams,
+  type PcmAudio,
   type TextExportFormat,
   type Timeline,
   type TimelineSettingsPatch,
@@ -89,6 +89,18 @@ export interface FlowDebug {
   /** Starts recording per-frame figures into rings of `capacity` frames (replacing any earlier). */
   startFrameStats(capacity: number): void;
   frameStats(): FrameStats | null;
+}
+
+/** A one-channel AudioBuffer holding `pcm` (copied into the buffer's storage), or null for a rate it refuses. */
+function bufferOf(pcm: PcmAudio): AudioBuffer | null {
+  try {
+    const length = Math.max(1, pcm.samples.length);
+    const buffer = new AudioBuffer({ numberOfChannels: 1, length, sampleRate: pcm.sampleRateHz });
+    buffer.copyToChannel(pcm.samples as Float32Array<ArrayBuffer>, 0);
+    return buffer;
+  } catch {
+    return null;
+  }
 }
 
 function element<T extends HTMLElement>(id: string, type: new () => T): T {
@@ -429,20 +441,23 @@ export function mountFlow(options: FlowOptions): Flow {
       let decodeMs = 0;
       let transferMs = 0;
       try {
-        const decoded = input.decoded.then((a) => {
-          decodeMs = performance.now() - started;
-          return a;
-        });
+        const decode = () =>
+          input.decode().then((a) => {
+            decodeMs = performance.now() - started;
+            return a;
+          });
+        // A mono WAV plays the core's samples of it; anything else is decoded beside the analysis.
+        const decoded = input.monoWav ? null : decode();
         const requested = performance.now();
         const answer = engine
           .load(
             { wav: input.wav, pcm: input.pcm },
-            { model: modelJson(), settings: settings(), onProgress, peakBlockSamples: PEAK_BLOCK_SAMPLES },
+            { model: modelJson(), settings: settings(), onProgress, returnSamples: input.monoWav },
           )
           .then((l) => ({ l, roundTripMs: performance.now() - requested }));
         const [a, { l, roundTripMs }] = await Promise.all([decoded, answer]);
-        audio = a;
         loaded = l;
+        audio = (l.samples && bufferOf(l.samples)) ?? (decoded ? a : await decode());
         transferMs = Math.max(0, roundTripMs - l.readMs - l.analysisMs - l.timelineMs);
       } catch (err) {
         if (messageOf(err) === 'analysis cancelled') {
@@ -461,6 +476,12 @@ export function mountFlow(options: FlowOptions): Flow {
       lastFrame = 0;
       // Drop-to-animation-ready ends here: the timeline is shown and the mouth drawn for it.
       performance.mark('lipsurf:animation-ready');
+      // And the first paint: the task after the next frame's rendering has run.
+      requestAnimationFrame(() => {
+        const paint = new MessageChannel();
+        paint.port1.onmessage = () => performance.mark('lipsurf:first-paint');
+        paint.port2.postMessage(null);
+      });
       return { ...loaded, decodeMs, transferMs };
     },
     seek(t_s) {

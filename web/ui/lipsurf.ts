@@ -29,6 +29,7 @@ import {
   type TimelineColumns,
   type TimelineSettingsPatch,
   type ToWorker,
+  type WaveformPeaks,
 } from '../shared/protocol.ts';
 
 export { frameIndexAt, frameParamsInto, paramsAt, PEAK_BLOCK_SAMPLES, TEXT_EXPORTS } from '../shared/protocol.ts';
@@ -58,8 +59,8 @@ export interface AnimateOptions {
 
 export interface LoadOptions extends AnimateOptions {
   onProgress?: (fraction: number) => void;
-  /** Return the waveform envelope in blocks of this many samples (0 or absent: none). */
-  peakBlockSamples?: number;
+  /** Send back the core's mono samples of a WAV file (`Loaded.samples`): a mono file's playback audio. */
+  returnSamples?: boolean;
 }
 
 /** Decoded mono samples, or a function that makes them when they are needed. */
@@ -143,12 +144,12 @@ export class Lipsurf {
     const model = options.model ?? null;
     const settings = settingsOf(options);
     const wav = input.wav instanceof ArrayBuffer ? new Blob([input.wav]) : input.wav;
-    const peakBlockSamples = options.peakBlockSamples ?? 0;
+    const returnSamples = options.returnSamples ?? false;
     const pcmNow = input.pcm && typeof input.pcm !== 'function' ? input.pcm : null;
     // What restores the worker after a cancel: the Blob and the producer as they are; a
     // PcmAudio value is transferred, so that one case keeps a copy.
     const keepPcm = pcmNow ? { samples: pcmNow.samples.slice(), sampleRateHz: pcmNow.sampleRateHz } : input.pcm;
-    const base = { type: 'load', model, settings, peakBlockSamples } as const;
+    const base = { type: 'load', model, settings, returnSamples } as const;
     let answer;
     try {
       // A WAV goes alone first: the decoded samples are only made if the core cannot read it.
@@ -188,6 +189,12 @@ export class Lipsurf {
   async modelView(modelJson: ModelJson, grid: { gridNx: number; gridNy: number }, trackOfLoaded: boolean): Promise<ModelViewReply> {
     if (trackOfLoaded) await this.restoreIfStale();
     return this.request({ type: 'model-view', modelJson, ...grid, trackOfLoaded });
+  }
+
+  /** The loaded file's waveform envelope, min and max per block of `blockSamples`. */
+  async peaks(blockSamples: number): Promise<WaveformPeaks> {
+    await this.restoreIfStale();
+    return (await this.request({ type: 'peaks', blockSamples })).peaks;
   }
 
   /** The current timeline in one of the text formats. */
@@ -271,6 +278,7 @@ export class Lipsurf {
       case 'animated':
       case 'analysed':
       case 'model-view':
+      case 'peaks':
       case 'exported':
       case 'sprite-sheet':
         this.settle(message.id, message);

@@ -5,7 +5,7 @@ import { SEGMENT_KINDS, segmentCounts } from '../shared/protocol.ts';
 import { openAudio, UserFacingError } from './decode.ts';
 import { mountFlow, type LoadOutcome } from './flow.ts';
 import type { LipsurfHook } from './hook.ts';
-import { loadRenderer, sharedEngine, type AnalysisColumns } from './lipsurf.ts';
+import { loadRenderer, PEAK_BLOCK_SAMPLES, sharedEngine, type AnalysisColumns } from './lipsurf.ts';
 import { PARAMS } from './views/colors.ts';
 import { mountHeatMap, mountMomentPlane, mountTimeline } from './views/mount.ts';
 
@@ -111,7 +111,12 @@ function showResults(fileName: string, outcome: LoadOutcome): void {
         (outcome.wavReaderError ? ` (the lipsurf WAV reader refused it: ${outcome.wavReaderError})` : '');
   results.hidden = false;
   shown = { columns: a };
-  timeline.set({ duration_s: a.duration_s, segments: a.segments, peaks: outcome.peaks });
+  timeline.set({ duration_s: a.duration_s, segments: a.segments, peaks: null });
+  // The waveform envelope is drawn when it arrives (it is not on the drop's critical path).
+  engine.peaks(PEAK_BLOCK_SAMPLES).then(
+    (peaks) => timeline.set({ peaks }),
+    () => undefined,
+  );
   // The views of the model follow once the mouth is ready (they are not on the drop's critical path).
   void showModelViews(true, flow.modelJson()).catch((e: unknown) => showError(`the views could not be drawn: ${e instanceof Error ? e.message : e}`));
 }
@@ -152,6 +157,8 @@ setState('loading', 'Loading the analysis module…');
 engine.whenReady().then(
   () => {
     setState('idle', 'Ready. Pick an audio file to analyse.');
+    // Time to interactive ends here: the engine's WASM is loaded and every control works.
+    performance.mark('lipsurf:interactive');
     void showModelViews(false).catch((e: unknown) => showError(`the model could not be drawn: ${e instanceof Error ? e.message : e}`));
   },
   (e: unknown) => showError(e instanceof Error ? e.message : String(e)),

@@ -208,7 +208,7 @@ function animate(
   f: FileState,
   m: LoadedModel,
   settings: TimelineSettingsPatch,
-  extra: { analysisMs: number; readMs: number; peakBlockSamples: number; fresh: boolean },
+  extra: { analysisMs: number; readMs: number; returnSamples: boolean; fresh: boolean },
 ): void {
   let analysisMs = extra.analysisMs;
   let analysed = extra.fresh;
@@ -237,7 +237,11 @@ function animate(
   const pulseValues = { jaw: p.jaw(), flare: p.flare(), edges: p.edges(), corners: p.corners() };
   const timeline = timelineColumns(animation);
   const timelineMs = performance.now() - t0;
-  const peaks = extra.peakBlockSamples > 0 ? waveformPeaks(f.pcm.samples, f.pcm.sampleRateHz, extra.peakBlockSamples) : null;
+  // The worker keeps its samples (for other analysis settings); the page gets a copy.
+  const samples =
+    extra.returnSamples && f.source === 'wav-reader'
+      ? { samples: f.pcm.samples.slice(), sampleRateHz: f.pcm.sampleRateHz }
+      : null;
   post({
     type: 'animated',
     id,
@@ -247,7 +251,7 @@ function animate(
     analysis: analysed ? columns(result) : null,
     source: f.source,
     wavReaderError: f.wavReaderError,
-    peaks,
+    samples,
     readMs: extra.readMs,
     analysisMs,
     timelineMs,
@@ -307,7 +311,7 @@ async function handle(message: ToWorker): Promise<void> {
         animate(message.id, next, m, message.settings, {
           analysisMs: ms,
           readMs: s.readMs,
-          peakBlockSamples: message.peakBlockSamples,
+          returnSamples: message.returnSamples,
           fresh: true,
         });
       } catch (e) {
@@ -323,7 +327,7 @@ async function handle(message: ToWorker): Promise<void> {
       animate(message.id, file, modelFor(message.model), message.settings, {
         analysisMs: 0,
         readMs: 0,
-        peakBlockSamples: 0,
+        returnSamples: false,
         fresh: false,
       });
       break;
@@ -348,6 +352,11 @@ async function handle(message: ToWorker): Promise<void> {
     case 'model-view':
       answerModelView(message);
       break;
+    case 'peaks': {
+      if (!file) throw new Error('no file is loaded');
+      post({ type: 'peaks', id: message.id, peaks: waveformPeaks(file.pcm.samples, file.pcm.sampleRateHz, message.blockSamples) });
+      break;
+    }
     case 'export': {
       if (!file?.animation || !file.prediction) throw new Error('no timeline to export');
       const text = file.animation.export(currentResult(file), file.prediction.value, message.format, message.soundFile);
