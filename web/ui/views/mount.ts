@@ -26,6 +26,12 @@ import {
 type Ctx2D = CanvasRenderingContext2D;
 
 /**
+ * The animation frame (its rAF timestamp) in which some view last repainted its static layer:
+ * one static repaint per frame, so the views of a new file do not pile up into one long task.
+ */
+let staticPaintFrame = -1;
+
+/**
  * A canvas with a cached static layer. `plan(width, height)` is called when the data or the
  * size changed; `paintStatic` and `paintOverlay` draw a plan in CSS pixels.
  */
@@ -70,17 +76,26 @@ class LayeredCanvas<P extends { width: number; height: number }> {
   }
 
   private schedule(): void {
-    if (!this.frame) this.frame = requestAnimationFrame(() => {
+    if (!this.frame) this.frame = requestAnimationFrame((frameTime) => {
       this.frame = 0;
-      this.draw();
+      this.draw(frameTime);
     });
   }
 
-  private draw(): void {
+  /** Draws now; in an animation frame (`frameTime`) a static repaint waits if another view did one this frame. */
+  private draw(frameTime?: number): void {
     const ratio = window.devicePixelRatio || 1;
     const width = Math.max(1, Math.round(this.canvas.clientWidth));
     const height = Math.max(1, Math.round(this.canvas.clientHeight));
-    if (width !== this.cssSize.width || height !== this.cssSize.height || this.staticDirty || !this.current) {
+    const needsStatic = width !== this.cssSize.width || height !== this.cssSize.height || this.staticDirty || !this.current;
+    if (needsStatic && frameTime !== undefined) {
+      if (staticPaintFrame === frameTime) {
+        this.schedule();
+        return;
+      }
+      staticPaintFrame = frameTime;
+    }
+    if (needsStatic || !this.current) {
       this.cssSize = { width, height };
       for (const c of [this.canvas, this.layer]) {
         c.width = Math.round(width * ratio);

@@ -75,23 +75,143 @@ function axisLabels(ctx: Ctx, area: Rect, x: Axis | null, y: Axis | null, titles
   }
 }
 
+/** Points per path: the rasteriser's cost grows faster than linearly with one path's size. */
+const PATH_CHUNK = 1024;
+
 function polylineRuns(ctx: Ctx, points: Float32Array, runStarts: readonly number[]): void {
   const starts = new Set(runStarts);
+  let inPath = 0;
   ctx.beginPath();
   for (let i = 0; i < points.length / 2; i++) {
-    if (starts.has(i) || i === 0) ctx.moveTo(points[2 * i]!, points[2 * i + 1]!);
-    else ctx.lineTo(points[2 * i]!, points[2 * i + 1]!);
+    const x = points[2 * i]!;
+    const y = points[2 * i + 1]!;
+    if (starts.has(i) || i === 0) {
+      ctx.moveTo(x, y);
+    } else {
+      ctx.lineTo(x, y);
+      if (++inPath === PATH_CHUNK) {
+        ctx.stroke();
+        ctx.beginPath();
+        ctx.moveTo(x, y);
+        inPath = 0;
+      }
+    }
   }
   ctx.stroke();
 }
 
 function dots(ctx: Ctx, points: Float32Array, radius: number): void {
+  let inPath = 0;
   ctx.beginPath();
   for (let i = 0; i < points.length; i += 2) {
     ctx.moveTo(points[i]! + radius, points[i + 1]!);
     ctx.arc(points[i]!, points[i + 1]!, radius, 0, 2 * Math.PI);
+    if (++inPath === PATH_CHUNK) {
+      ctx.fill();
+      ctx.beginPath();
+      inPath = 0;
+    }
   }
   ctx.fill();
+}
+
+/** Above this many pulses a track is rasterised in JS (bounded by pixels), not stroked path by path. */
+export const RASTER_TRACK_POINTS = 4000;
+
+/** [r, g, b, a 0‥255] of a CSS `rgb()`/`rgba()` or `#rrggbb` colour. */
+function rgbaOf(css: string): [number, number, number, number] {
+  const hex = /^#([0-9a-f]{6})$/i.exec(css);
+  if (hex) {
+    const v = parseInt(hex[1]!, 16);
+    return [(v >> 16) & 255, (v >> 8) & 255, v & 255, 255];
+  }
+  const m = /rgba?\(\s*([\d.]+)\s*,\s*([\d.]+)\s*,\s*([\d.]+)\s*(?:,\s*([\d.]+)\s*)?\)/.exec(css);
+  if (!m) return [0, 0, 0, 255];
+  return [Number(m[1]), Number(m[2]), Number(m[3]), Math.round(255 * (m[4] === undefined ? 1 : Number(m[4])))];
+}
+
+/**
+ * A long file's track: lines and dots written straight into pixels (one ImageData at the
+ * canvas' device resolution, then one drawImage), so a 10-minute file costs a few ms where
+ * tens of thousands of anti-aliased paths would block the page.
+ */
+function rasterTrack(
+  ctx: Ctx,
+  points: Float32Array,
+  runStarts: readonly number[],
+  line: string,
+  dot: string,
+  radius: number,
+): void {
+  const { width, height } = ctx.canvas;
+  const t = ctx.getTransform();
+  const image = new ImageData(Math.max(1, width), Math.max(1, height));
+  const px = image.data;
+  const put = (x: number, y: number, c: readonly number[]) => {
+    if (x < 0 || y < 0 || x >= width || y >= height) return;
+    const o = (y * width + x) * 4;
+    px[o] = c[0]!;
+    px[o + 1] = c[1]!;
+    px[o + 2] = c[2]!;
+    px[o + 3] = c[3]!;
+  };
+  const lineC = rgbaOf(line);
+  const dotC = rgbaOf(dot);
+  const dx = (i: number) => t.a * points[2 * i]! + t.e;
+  const dy = (i: number) => t.d * points[2 * i + 1]! + t.f;
+  const starts = new Set(runStarts);
+  const n = points.length / 2;
+  for (let i = 1; i < n; i++) {
+    if (starts.has(i)) continue;
+    const x0 = dx(i - 1);
+    const y0 = dy(i - 1);
+    const x1 = dx(i);
+    const y1 = dy(i);
+    if (!(Number.isFinite(x0) && Number.isFinite(y0) && Number.isFinite(x1) && Number.isFinite(y1))) continue;
+    const steps = Math.min(4096, Math.ceil(Math.max(Math.abs(x1 - x0), Math.abs(y1 - y0))));
+    for (let s = 0; s <= steps; s++) {
+      const f = steps === 0 ? 0 : s / steps;
+      put(Math.floor(x0 + (x1 - x0) * f), Math.floor(y0 + (y1 - y0) * f), lineC);
+    }
+  }
+  const r = Math.max(1, radius * t.a);
+  const reach = Math.ceil(r);
+  for (let i = 0; i < n; i++) {
+    const cx = dx(i);
+    const cy = dy(i);
+    if (!(Number.isFinite(cx) && Number.isFinite(cy))) continue;
+    for (let oy = -reach; oy <= reach; oy++) {
+      for (let ox = -reach; ox <= reach; ox++) {
+        if (ox * ox + oy * oy <= r * r) put(Math.floor(cx) + ox, Math.floor(cy) + oy, dotC);
+      }
+    }
+  }
+  const layer = document.createElement('canvas');
+  layer.width = image.width;
+  layer.height = image.height;
+  layer.getContext('2d')?.putImageData(image, 0, 0);
+  ctx.save();
+  ctx.setTransform(1, 0, 0, 1, 0, 0);
+  ctx.drawImage(layer, 0, 0);
+  ctx.restore();
+}
+
+/** The file's track: its pulses joined within voiced runs, and a dot on each. */
+function track(
+  ctx: Ctx,
+  points: Float32Array,
+  runStarts: readonly number[],
+  ink: { line: string; dot: string; radius: number },
+): void {
+  if (points.length / 2 > RASTER_TRACK_POINTS) {
+    rasterTrack(ctx, points, runStarts, ink.line, ink.dot, ink.radius);
+    return;
+  }
+  ctx.strokeStyle = ink.line;
+  ctx.lineWidth = 1;
+  polylineRuns(ctx, points, runStarts);
+  ctx.fillStyle = ink.dot;
+  dots(ctx, points, ink.radius);
 }
 
 function marker(ctx: Ctx, x: number, y: number): void {
@@ -147,11 +267,7 @@ export function paintMomentPlaneStatic(ctx: Ctx, plan: MomentPlanePlan): void {
     dots(ctx, c.points, 3);
   }
   // Track.
-  ctx.strokeStyle = INK.track;
-  ctx.lineWidth = 1;
-  polylineRuns(ctx, plan.track.points, plan.track.runStarts);
-  ctx.fillStyle = INK.trackPoint;
-  dots(ctx, plan.track.points, 1.6);
+  track(ctx, plan.track.points, plan.track.runStarts, { line: INK.track, dot: INK.trackPoint, radius: 1.6 });
   // Labels above everything in the area.
   ctx.font = 'bold 12px system-ui, sans-serif';
   ctx.textAlign = 'left';
@@ -232,11 +348,7 @@ export function paintHeatMapStatic(ctx: Ctx, plan: HeatMapPlan): void {
   }
   ctx.save();
   clipTo(ctx, area);
-  ctx.strokeStyle = 'rgba(0, 0, 0, 0.45)';
-  ctx.lineWidth = 1;
-  polylineRuns(ctx, plan.track, plan.runStarts);
-  ctx.fillStyle = 'rgba(0, 0, 0, 0.6)';
-  dots(ctx, plan.track, 1.3);
+  track(ctx, plan.track, plan.runStarts, { line: 'rgba(0, 0, 0, 0.45)', dot: 'rgba(0, 0, 0, 0.6)', radius: 1.3 });
   ctx.restore();
   ctx.strokeStyle = INK.axis;
   ctx.strokeRect(area.x + 0.5, area.y + 0.5, area.width - 1, area.height - 1);
