@@ -103,6 +103,9 @@ function bufferOf(pcm: PcmAudio): AudioBuffer | null {
   }
 }
 
+/** The most the picture runs ahead of the audio clock to meet the audio at the screen (a 50 Hz display's frame). */
+const MAX_LEAD_MS = 20;
+
 function element<T extends HTMLElement>(id: string, type: new () => T): T {
   const el = document.getElementById(id);
   if (!(el instanceof type)) throw new Error(`index.html lacks #${id}`);
@@ -157,6 +160,9 @@ export function mountFlow(options: FlowOptions): Flow {
   /** The pose of the frame on screen, rewritten in place every frame (no allocation). */
   const pose: MouthParams = { jaw: 0, flare: 0, edges: 0, corners: 0 };
   let stats: FrameStats | null = null;
+  /** The display's frame interval, a running mean of the animation frames' spacing. */
+  let displayInterval_ms = 1000 / 60;
+  let lastFrameTime = 0;
   /** The last tick's start and drawn media time, for the offset of its picture. */
   let statsPrev = { t_s: NaN, k: -1, startMs: 0, playing: false };
   const afterRender = new MessageChannel();
@@ -213,14 +219,18 @@ export function mountFlow(options: FlowOptions): Flow {
   }
 
   // ---- every animation frame: the mouth and readout for the audio at the speakers now ----
-  function tick(): void {
+  function tick(frameTime: number): void {
     requestAnimationFrame(tick);
+    const dt = frameTime - lastFrameTime;
+    lastFrameTime = frameTime;
+    if (dt > 0 && dt < 100) displayInterval_ms += 0.1 * (dt - displayInterval_ms);
     if (!current) return;
     const computedAt = performance.now();
-    const t = player.time_s();
+    // The picture made now is on screen about one display frame later: it shows the audio of then.
+    const t = player.time_s(Math.min(displayInterval_ms, MAX_LEAD_MS) / 1000);
     const timeline = current.timeline;
     const k = frameIndexAt(timeline, t);
-    if (stats) recordFrame(stats, computedAt, t, timeline);
+    if (stats) recordFrame(stats, computedAt, timeline);
     frameParamsInto(timeline, k, pose);
     if (k !== lastFrame && mouthCanvas) {
       mouthCanvas.draw(pose);
@@ -249,11 +259,13 @@ export function mountFlow(options: FlowOptions): Flow {
   }
 
   /** Opens this frame's record; closes the previous one's offset with the audio clock now. */
-  function recordFrame(s: FrameStats, startMs: number, t_s: number, timeline: Timeline): void {
+  function recordFrame(s: FrameStats, startMs: number, timeline: Timeline): void {
     if (s.count > 0 && statsPrev.playing && player.playing) {
+      // The audio at the speakers now, when the previous frame's picture is on screen.
+      const heard_s = player.time_s();
       const j = (s.count - 1) % s.offsetS.length;
-      s.offsetS[j] = t_s - statsPrev.t_s;
-      s.frameLag[j] = frameIndexAt(timeline, t_s) - statsPrev.k;
+      s.offsetS[j] = heard_s - statsPrev.t_s;
+      s.frameLag[j] = frameIndexAt(timeline, heard_s) - statsPrev.k;
     }
     const i = s.count % s.workMs.length;
     s.offsetS[i] = NaN;

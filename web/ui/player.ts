@@ -73,10 +73,10 @@ export class Player {
     this.position_s = 0;
   }
 
-  /** Media time of the sound reaching the speakers now. */
-  time_s(): number {
+  /** Media time of the sound reaching the speakers now, or `ahead_s` seconds from now. */
+  time_s(ahead_s = 0): number {
     if (!this.anchor || !this.ctx) return this.position_s;
-    return mediaTimeAt(this.anchor, outputContextTime(this.ctx), this.duration_s);
+    return mediaTimeAt(this.anchor, outputContextTime(this.ctx) + ahead_s, this.duration_s);
   }
 
   async play(): Promise<void> {

@@ -4,7 +4,9 @@
 // Redraws are coalesced to one per animation frame.
 
 import type { ModelViewColumns, SurfaceTrack } from '../../shared/protocol.ts';
+import type { Rect } from '../plot.ts';
 import type { ParamName } from './colors.ts';
+import { pulseAt } from './geometry.ts';
 import { momentPlaneOverlay, momentPlanePlan, type MomentPlanePlan } from './momentPlane.ts';
 import {
   paintHeatMapOverlay,
@@ -25,6 +27,11 @@ import {
 
 type Ctx2D = CanvasRenderingContext2D;
 
+/** The box of the current-pulse marker (paint.ts: a ring of radius 6 with a 2 px line). */
+function markerBox(at: { x: number; y: number }): Rect {
+  return { x: at.x - 9, y: at.y - 9, width: 18, height: 18 };
+}
+
 /**
  * The animation frame (its rAF timestamp) in which some view last repainted its static layer:
  * one static repaint per frame, so the views of a new file do not pile up into one long task.
@@ -41,6 +48,8 @@ class LayeredCanvas<P extends { width: number; height: number }> {
   private staticDirty = true;
   private frame = 0;
   private cssSize = { width: 0, height: 0 };
+  /** The boxes the overlay on the canvas covers now (null: unknown, redraw all next time). */
+  private overlayRects: Rect[] | null = null;
 
   constructor(
     readonly canvas: HTMLCanvasElement,
@@ -49,6 +58,12 @@ class LayeredCanvas<P extends { width: number; height: number }> {
     private readonly paintOverlay: (ctx: Ctx2D, plan: P) => void,
     /** Updates the overlay part of a plan without a full re-plan (e.g. a new time). */
     private readonly refreshOverlay: (plan: P) => P = (plan) => plan,
+    /**
+     * CSS-pixel boxes holding everything `paintOverlay` draws for a plan, or null when they
+     * are not known (then the whole canvas is redrawn). With them an overlay change restores
+     * only the old and new boxes from the static layer, not the whole canvas.
+     */
+    private readonly overlayBounds: (plan: P) => Rect[] | null = () => null,
   ) {
     new ResizeObserver(() => this.invalidate()).observe(canvas);
   }
@@ -66,6 +81,21 @@ class LayeredCanvas<P extends { width: number; height: number }> {
   /** Only the overlay changed. */
   overlay(): void {
     this.schedule();
+  }
+
+  /**
+   * Only the overlay changed, and it belongs to the picture being made now (the playback
+   * tick's animation frame): drawn at once, so every view shows the same instant as the
+   * mouth; a pending static repaint still waits for its own frame.
+   */
+  overlayNow(): void {
+    if (this.staticDirty || !this.current) {
+      this.schedule();
+      return;
+    }
+    if (this.frame) cancelAnimationFrame(this.frame);
+    this.frame = 0;
+    this.draw();
   }
 
   /** Draw now (tests and the first paint call this rather than waiting a frame). */
@@ -108,14 +138,30 @@ class LayeredCanvas<P extends { width: number; height: number }> {
         this.paintStatic(lctx, this.current);
       }
       this.staticDirty = false;
+      this.overlayRects = null;
     } else {
       this.current = this.refreshOverlay(this.current);
     }
     const ctx = this.canvas.getContext('2d');
     if (!ctx) return;
     ctx.setTransform(1, 0, 0, 1, 0, 0);
-    ctx.clearRect(0, 0, this.canvas.width, this.canvas.height);
-    ctx.drawImage(this.layer, 0, 0);
+    const next = this.overlayBounds(this.current);
+    if (this.overlayRects && next) {
+      // Only the old and the new overlay boxes change.
+      for (const r of [...this.overlayRects, ...next]) {
+        const x = Math.max(0, Math.floor(r.x * ratio) - 1);
+        const y = Math.max(0, Math.floor(r.y * ratio) - 1);
+        const w = Math.min(this.canvas.width, Math.ceil((r.x + r.width) * ratio) + 1) - x;
+        const h = Math.min(this.canvas.height, Math.ceil((r.y + r.height) * ratio) + 1) - y;
+        if (w <= 0 || h <= 0) continue;
+        ctx.clearRect(x, y, w, h);
+        ctx.drawImage(this.layer, x, y, w, h, x, y, w, h);
+      }
+    } else {
+      ctx.clearRect(0, 0, this.canvas.width, this.canvas.height);
+      ctx.drawImage(this.layer, 0, 0);
+    }
+    this.overlayRects = next;
     ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
     this.paintOverlay(ctx, this.current);
   }
@@ -137,6 +183,7 @@ function modelTrackHandle<P extends { width: number; height: number }>(
   layered: LayeredCanvas<P>,
   describe: () => void,
 ) {
+  let shownPulse = -2;
   return {
     setModel(model: ModelViewColumns | null) {
       state.model = model;
@@ -145,13 +192,18 @@ function modelTrackHandle<P extends { width: number; height: number }>(
     },
     setTrack(track: SurfaceTrack | null) {
       state.track = track;
+      shownPulse = -2;
       describe();
       layered.invalidate();
     },
     setCurrent(t_s: number | null) {
       if (t_s === state.current_s) return;
       state.current_s = t_s;
-      layered.overlay();
+      // The overlay only changes when another pulse is sounding: most frames draw nothing.
+      const pulse = state.track && t_s !== null ? pulseAt(state.track.t_s, state.track.period_s, t_s) : -1;
+      if (pulse === shownPulse) return;
+      shownPulse = pulse;
+      layered.overlayNow();
     },
     get plan() {
       return layered.plan;
@@ -178,6 +230,8 @@ export function mountMomentPlane(canvas: HTMLCanvasElement): MomentPlaneView {
     paintMomentPlaneStatic,
     paintMomentPlaneOverlay,
     overlayOf,
+    // The current-pulse ring (radius 6, 2 px line); a hover tooltip is redrawn in full.
+    (plan) => (plan.hover ? null : plan.current ? [markerBox(plan.current)] : []),
   );
   const describe = () => {
     const pulses = state.track?.t_s.length ?? 0;
@@ -216,6 +270,11 @@ export function mountHeatMap(canvas: HTMLCanvasElement, param: ParamName): HeatM
     paintHeatMapStatic,
     paintHeatMapOverlay,
     (plan) => ({ ...plan, current: heatMapCurrent(plan, state) }),
+    // The ring, and the value written right-aligned above the area.
+    (plan) =>
+      plan.current
+        ? [markerBox(plan.current), { x: plan.area.x + plan.area.width - 64, y: plan.area.y - 22, width: 66, height: 20 }]
+        : [],
   );
   const describe = () => {
     const pulses = state.track?.t_s.length ?? 0;
@@ -256,12 +315,18 @@ export function mountTimeline(canvas: HTMLCanvasElement, options: TimelineOption
     curves: null,
     playhead_s: null,
   };
+  let shownPx: number | null | undefined;
   const layered = new LayeredCanvas(
     canvas,
     (w, h) => timelinePlan(state, w, h),
     paintTimelineStatic,
     paintTimelineOverlay,
     (plan) => ({ ...plan, playheadX: timelinePlayheadX(plan.time, state.playhead_s) }),
+    // The playhead: a 1.5 px line across the area.
+    (plan) =>
+      plan.playheadX === null
+        ? []
+        : [{ x: Math.round(plan.playheadX) - 2, y: plan.area.y - 2, width: 5, height: plan.area.height + 4 }],
   );
   canvas.addEventListener('click', (e) => {
     const plan = layered.plan;
@@ -298,13 +363,20 @@ export function mountTimeline(canvas: HTMLCanvasElement, options: TimelineOption
   return {
     set(data) {
       Object.assign(state, data);
+      shownPx = undefined;
       describe();
       layered.invalidate();
     },
     setPlayhead(t_s) {
       if (t_s === state.playhead_s) return;
       state.playhead_s = t_s;
-      layered.overlay();
+      // Redrawn when the playhead moves to another device pixel, in the frame being made.
+      const plan = layered.plan;
+      const x = plan ? timelinePlayheadX(plan.time, t_s) : null;
+      const px = x === null ? null : Math.round(x * (window.devicePixelRatio || 1));
+      if (px === shownPx) return;
+      shownPx = px;
+      layered.overlayNow();
     },
     get plan() {
       return layered.plan;
