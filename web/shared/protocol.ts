@@ -206,6 +206,13 @@ export type ToWorker =
   | ExportRequest
   | SpriteSheetRequest;
 
+/**
+ * The first message to a new worker: the WASM module the page compiled (a
+ * `WebAssembly.Module`, typed loosely here because this realm has no WebAssembly types), so
+ * the module is fetched and compiled once per page; null makes the worker fetch it itself.
+ */
+export type InitMessage = { type: 'init'; module: object | null };
+
 // ---------------------------------------------------------------- worker → page
 
 export interface Animated {

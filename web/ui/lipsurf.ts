@@ -20,6 +20,7 @@ import {
   type Animated,
   type AnalysisColumns,
   type FromWorker,
+  type InitMessage,
   type ModelJson,
   type ModelViewReply,
   type MouthParams,
@@ -243,6 +244,11 @@ export class Lipsurf {
       name: 'lipsurf',
     });
     this.worker = worker;
+    // The worker instantiates the module this realm compiled (one fetch, one compile per page).
+    compiledModule().then(
+      (module) => worker.postMessage({ type: 'init', module } satisfies InitMessage),
+      () => worker.postMessage({ type: 'init', module: null } satisfies InitMessage),
+    );
     this.ready = new Promise<void>((resolve, reject) => {
       worker.onmessage = (event: MessageEvent<FromWorker>) => this.handle(event.data, resolve, reject);
       worker.onerror = (event: ErrorEvent) => {
@@ -332,11 +338,28 @@ export async function analyze(audio: AudioBuffer, options: AnimateOptions = {}):
   return loaded.timeline;
 }
 
+let compiled: Promise<WebAssembly.Module> | null = null;
+
+/** The facade's WASM module, fetched and compiled once per page (streaming where the server allows). */
+export function compiledModule(): Promise<WebAssembly.Module> {
+  compiled ??= (async () => {
+    const url = new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url);
+    const response = await fetch(url);
+    if (!response.ok) throw new Error(`the analysis module could not be fetched (${response.status})`);
+    try {
+      return await WebAssembly.compileStreaming(response.clone());
+    } catch {
+      return WebAssembly.compile(await response.arrayBuffer());
+    }
+  })();
+  return compiled;
+}
+
 let wasmReady: Promise<unknown> | null = null;
 
-/** Loads the renderer's WASM module in this realm (once per page; later calls share it). */
+/** Instantiates the renderer's WASM module in this realm (once per page; later calls share it). */
 export function loadRenderer(): Promise<unknown> {
-  wasmReady ??= init({ module_or_path: new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url) });
+  wasmReady ??= compiledModule().then((module) => init({ module_or_path: module }));
   return wasmReady;
 }
 

@@ -23,6 +23,7 @@ import {
   type AnalysisColumns,
   type AudioPayload,
   type FromWorker,
+  type InitMessage,
   type ModelJson,
   type ModelViewColumns,
   type ModelViewRequest,
@@ -54,7 +55,11 @@ function messageOf(e: unknown): string {
 /** The core's WAV reader refused the bytes and the request brought no decoded samples. */
 class NeedsPcm extends Error {}
 
-const ready = init({ module_or_path: new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url) });
+/** Set by the page's `init` message: the module it compiled, or null to fetch it here. */
+let startInit: (module: WebAssembly.Module | null) => void = () => undefined;
+const ready = new Promise<WebAssembly.Module | null>((resolve) => {
+  startInit = resolve;
+}).then((module) => init({ module_or_path: module ?? new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url) }));
 ready.then(
   () => post({ type: 'ready' }),
   (e: unknown) =>
@@ -385,8 +390,12 @@ async function handle(message: ToWorker): Promise<void> {
   }
 }
 
-self.onmessage = (event: MessageEvent<ToWorker>) => {
+self.onmessage = (event: MessageEvent<ToWorker | InitMessage>) => {
   const message = event.data;
+  if (message.type === 'init') {
+    startInit(message.module instanceof WebAssembly.Module ? message.module : null);
+    return;
+  }
   handle(message).catch((e: unknown) => {
     const fatal = isTrap(e);
     const text = fatal ? `internal error in the analysis module (${messageOf(e)})` : messageOf(e);
