@@ -6,10 +6,12 @@
 //! Data crosses the boundary as typed arrays, never as one JS object per pulse or frame.
 
 mod analysis;
+mod live;
 mod model;
 mod render;
 mod surfaces;
 mod timeline;
+mod train;
 
 pub use analysis::{decode_wav, AnalysisResult, Analyzer, DecodedWav};
 
