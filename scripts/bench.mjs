@@ -135,6 +135,25 @@ function wasmSize() {
   return { raw: bytes.length, gzip: gzipSync(bytes, { level: 9 }).length };
 }
 
+/**
+ * First-load bytes of the built app (dist/), gzipped as a static server would send them: the
+ * JS chunks (page and worker), the WASM module (which embeds the built-in model), CSS and HTML.
+ */
+function firstLoadSizes() {
+  const assets = join(root, 'dist', 'assets');
+  const gz = (path) => gzipSync(readFileSync(path), { level: 9 }).length;
+  const sum = (ext) =>
+    readdirSync(assets)
+      .filter((f) => f.endsWith(ext))
+      .reduce((n, f) => n + gz(join(assets, f)), 0);
+  const js = sum('.js');
+  const wasm = sum('.wasm');
+  const css = sum('.css');
+  const html = gz(join(root, 'dist', 'index.html'));
+  const model = gzipSync(readFileSync(join(root, 'core', 'lib', 'assets', 'builtin-model.json')), { level: 9 }).length;
+  return { js, wasm, css, html, model, total: js + wasm + css + html };
+}
+
 const kib = (n) => `${(n / 1024).toFixed(1)} KiB`;
 const banner = (t) => console.log(`\n${'═'.repeat(64)}\n  ${t}\n${'═'.repeat(64)}`);
 
@@ -163,6 +182,18 @@ async function main() {
   });
   const wasm = JSON.parse(readFileSync(resultFile, 'utf8'));
   const size = wasmSize();
+  // The browser benches of the page (tests/bench/flow.bench.ts, app.bench.ts) write next to it.
+  const readJson = (name) => {
+    try {
+      return JSON.parse(readFileSync(join(benchDir, name), 'utf8'));
+    } catch {
+      return null;
+    }
+  };
+  const flow = readJson('flow-bench.json');
+  const playback = readJson('playback-bench.json');
+  const load = readJson('load-bench.json');
+  const first = firstLoadSizes();
 
   banner('figures');
   const times = (ms) => `${Math.round((SECONDS * 1000) / ms)}× real time`;
@@ -189,6 +220,40 @@ async function main() {
     ['pulses', `native ${native.pulses}, WASM ${wasm.pulses}`],
     ['WASM size', `${size.raw} bytes (${kib(size.raw)}) raw, ${size.gzip} bytes (${kib(size.gzip)}) gzip -9`],
   ];
+  const ms = (v) => `${Number(v).toFixed(1)} ms`;
+  if (flow) {
+    rows.push([
+      'drop → animation ready',
+      `${ms(flow.drop_to_animation_ready_ms)} median, best ${ms(flow.best_drop_to_animation_ready_ms)} of ${flow.runs} (target ≤ 150 ms; 60 s of 44.1 kHz speech dropped on the page)`,
+    ]);
+    rows.push([
+      '  breakdown (medians)',
+      `decode ${ms(flow.decode_ms)} (a mono WAV plays the core's samples: no browser decode), WAV read in the worker ${ms(flow.wav_read_ms)}, ` +
+        `analysis ${ms(flow.analysis_ms)} (target ≤ 60 ms), timeline ${ms(flow.timeline_ms)}, transfer ${ms(flow.transfer_ms)}, ` +
+        `first paint at ${ms(flow.drop_to_first_paint_ms)}`,
+    ]);
+  }
+  if (playback) {
+    rows.push([
+      'playback, main thread per frame',
+      `tick script max ${ms(playback.work_ms.max)}, p99 ${ms(playback.work_ms.p99)} (target ≤ 8 ms); tick to after rendering max ` +
+        `${ms(playback.frame_ms.max)}, p99 ${ms(playback.frame_ms.p99)}; ${playback.frames} display frames`,
+    ]);
+    rows.push([
+      'audio-to-picture offset',
+      `median ${ms(playback.offset_ms.median)}, p99 |${ms(playback.offset_ms.p99)}|, max |${ms(playback.offset_ms.max)}| ` +
+        `(1 frame = ${ms(playback.animation_frame_ms)}); frame shown = frame heard ${playback.frames_behind.same}×, ` +
+        `one off ${playback.frames_behind.one}×, more ${playback.frames_behind.more}×`,
+    ]);
+  }
+  rows.push([
+    'first load, gzip -9',
+    `${kib(first.total)} total (target ≤ 300 KB): JS ${kib(first.js)}, WASM with the built-in model ${kib(first.wasm)} ` +
+      `(the model alone ${kib(first.model)}), CSS ${kib(first.css)}, HTML ${kib(first.html)}`,
+  ]);
+  if (load) {
+    rows.push(['time to interactive', `${ms(load.tti_ms)} median, best ${ms(load.best_tti_ms)} of ${load.loads} cold loads (target ≤ 500 ms; vite preview on localhost)`]);
+  }
   const width = Math.max(...rows.map(([k]) => k.length));
   for (const [k, v] of rows) console.log(`${k.padEnd(width)}  ${v}`);
 }
