@@ -1,5 +1,12 @@
-//! WAV input for the CLI and tests: any PCM width hound reads (8/16/24/32-bit) and
-//! 32-bit float, any channel count, mixed down to mono f32 in [-1, 1].
+//! WAV input for the CLI, the web app and tests: PCM of 1 to 4 bytes per sample (8-bit
+//! unsigned, 16/24/32-bit signed, any valid-bit count inside those containers), 32- and
+//! 64-bit float, G.711 A-law and µ-law, plain or `WAVE_FORMAT_EXTENSIBLE`, any channel
+//! count, mixed down to mono f32 (in [-1, 1] for the integer formats).
+//!
+//! The RIFF chunks are walked here rather than by hound: hound refuses A-law and µ-law,
+//! reads samples by their valid bits instead of their container, and trusts sizes that
+//! hostile or streamed files get wrong. Nothing the header claims is trusted for
+//! allocation: samples are only ever made from bytes that are present.
 
 use crate::{Error, Result};
 use std::io::Cursor;
@@ -11,58 +18,267 @@ pub struct MonoAudio {
     pub sample_rate_hz: u32,
 }
 
+/// How the samples of a data chunk are stored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Encoding {
+    /// Signed integers (unsigned for one-byte containers), little-endian.
+    Pcm,
+    Float,
+    ALaw,
+    MuLaw,
+}
+
+/// What the `fmt ` chunk says.
+#[derive(Debug, Clone, Copy)]
+struct Format {
+    encoding: Encoding,
+    channels: usize,
+    sample_rate_hz: u32,
+    /// Bytes per sample of one channel (`block_align / channels`).
+    width: usize,
+}
+
+const WAVE_FORMAT_PCM: u16 = 0x0001;
+const WAVE_FORMAT_IEEE_FLOAT: u16 = 0x0003;
+const WAVE_FORMAT_ALAW: u16 = 0x0006;
+const WAVE_FORMAT_MULAW: u16 = 0x0007;
+const WAVE_FORMAT_EXTENSIBLE: u16 = 0xFFFE;
+/// The last 14 bytes of every `KSDATAFORMAT_SUBTYPE_*` GUID whose first two bytes are a
+/// format tag (`xxxxxxxx-0000-0010-8000-00aa00389b71`).
+const SUBTYPE_GUID_TAIL: [u8; 14] = [0, 0, 0, 0, 0x10, 0, 0x80, 0, 0, 0xAA, 0, 0x38, 0x9B, 0x71];
+/// A data size streaming writers leave when they cannot seek back: "to the end of the file".
+const UNKNOWN_SIZE: u32 = u32::MAX;
+
 /// Decode a WAV file held in memory. Truncated or malformed files are errors, never panics.
 pub fn decode_wav(bytes: &[u8]) -> Result<MonoAudio> {
     if bytes.is_empty() {
         return Err(Error::Wav("the file is empty".into()));
     }
-    let reader = hound::WavReader::new(Cursor::new(bytes)).map_err(wav_error)?;
-    let spec = reader.spec();
-    let channels = spec.channels as usize;
-    if channels == 0 {
-        return Err(Error::Wav("the header declares zero channels".into()));
+    if bytes.len() < 12 || &bytes[..4] != b"RIFF" || &bytes[8..12] != b"WAVE" {
+        return Err(Error::Wav(match sniff(bytes) {
+            Some(kind) => format!("this is {kind}, not a WAV file (no RIFF/WAVE header)"),
+            None => "no RIFF/WAVE header (not a WAV file)".into(),
+        }));
     }
-    let bits = spec.bits_per_sample as usize;
-    let bytes_per_sample = bits.div_ceil(8);
-    let declared = reader.len() as usize;
-    // The data chunk's samples sit right after the header hound has just parsed; read them
-    // straight from the slice (hound's per-sample iterator is far slower). The header can
-    // claim more data than the file holds, so never trust it for allocation.
-    let offset = reader.into_inner().position() as usize;
-    let data = &bytes[offset.min(bytes.len())..];
-    let available = data.len() / bytes_per_sample;
-    if declared > available {
-        return Err(Error::Wav(format!(
-            "the file is truncated: the header declares {declared} samples but only {available} are present"
-        )));
-    }
-    let data = &data[..declared * bytes_per_sample];
-    let mono = match (spec.sample_format, bits, bytes_per_sample) {
-        (hound::SampleFormat::Float, 32, 4) => {
-            mix(data, channels, 4, |b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-        }
-        (hound::SampleFormat::Int, 8, 1) => mix(data, channels, 1, |b| (b[0] as f32 - 128.0) / 128.0),
-        (hound::SampleFormat::Int, 16, 2) => {
-            mix(data, channels, 2, |b| i16::from_le_bytes([b[0], b[1]]) as f32 / 32_768.0)
-        }
-        (hound::SampleFormat::Int, 17..=24, 3) => {
-            mix(data, channels, 3, |b| (i32::from_le_bytes([0, b[0], b[1], b[2]]) >> 8) as f32 / 8_388_608.0)
-        }
-        (hound::SampleFormat::Int, 25..=32, 4) => {
-            mix(data, channels, 4, |b| i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32 / 2_147_483_648.0)
-        }
-        _ => {
-            return Err(Error::Wav(format!("unsupported sample format: {bits}-bit {:?}", spec.sample_format)))
-        }
-    };
-    if mono.is_empty() {
+    let (format, data) = chunks(bytes)?;
+    let frame_bytes = format.channels * format.width;
+    let frames = data.len() / frame_bytes;
+    if frames == 0 {
         return Err(Error::Wav("the file holds no audio samples".into()));
     }
+    let data = &data[..frames * frame_bytes];
+    let (channels, width) = (format.channels, format.width);
+    let mono = match (format.encoding, width) {
+        (Encoding::Float, 4) => mix(data, channels, 4, |b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+        (Encoding::Float, 8) => mix(data, channels, 8, |b| {
+            f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]) as f32
+        }),
+        (Encoding::Pcm, 1) => mix(data, channels, 1, |b| (b[0] as f32 - 128.0) / 128.0),
+        (Encoding::Pcm, 2) => mix(data, channels, 2, |b| i16::from_le_bytes([b[0], b[1]]) as f32 / 32_768.0),
+        (Encoding::Pcm, 3) => {
+            mix(data, channels, 3, |b| (i32::from_le_bytes([0, b[0], b[1], b[2]]) >> 8) as f32 / 8_388_608.0)
+        }
+        (Encoding::Pcm, 4) => {
+            mix(data, channels, 4, |b| i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32 / 2_147_483_648.0)
+        }
+        (Encoding::ALaw, 1) => mix(data, channels, 1, |b| ALAW[b[0] as usize] as f32 / 32_768.0),
+        (Encoding::MuLaw, 1) => mix(data, channels, 1, |b| MULAW[b[0] as usize] as f32 / 32_768.0),
+        (encoding, _) => {
+            return Err(Error::Wav(format!(
+                "unsupported sample format: {encoding:?} in {width}-byte samples"
+            )))
+        }
+    };
     if let Some(i) = mono.iter().position(|v| !v.is_finite()) {
         return Err(Error::Wav(format!("sample {i} is not a finite number")));
     }
-    Ok(MonoAudio { samples: mono, sample_rate_hz: spec.sample_rate })
+    Ok(MonoAudio { samples: mono, sample_rate_hz: format.sample_rate_hz })
 }
+
+/// Walk the chunks after `RIFF....WAVE` to the `fmt ` chunk and the data chunk after it.
+/// The RIFF size is ignored (writers get it wrong and nothing depends on it); chunks are
+/// word-aligned; a data size of `0xFFFFFFFF` means "to the end of the file".
+fn chunks(bytes: &[u8]) -> Result<(Format, &[u8])> {
+    let mut format: Option<Format> = None;
+    let mut at = 12usize;
+    loop {
+        let Some(header) = at.checked_add(8).and_then(|end| bytes.get(at..end)) else {
+            return Err(Error::Wav(if format.is_none() {
+                "the file ends before its format (fmt) chunk: truncated".into()
+            } else {
+                "the file ends before its data chunk: truncated".into()
+            }));
+        };
+        let id = [header[0], header[1], header[2], header[3]];
+        let size = u32::from_le_bytes([header[4], header[5], header[6], header[7]]);
+        let body_at = at + 8;
+        let rest = &bytes[body_at..];
+        match &id {
+            b"fmt " => {
+                let body = rest.get(..size as usize).ok_or_else(|| {
+                    Error::Wav("the file is truncated inside its format (fmt) chunk".into())
+                })?;
+                format = Some(parse_format(body)?);
+            }
+            b"data" => {
+                let Some(format) = format else {
+                    return Err(Error::Wav("the data chunk comes before any format (fmt) chunk".into()));
+                };
+                if size == UNKNOWN_SIZE {
+                    return Ok((format, rest));
+                }
+                let frame_bytes = format.channels * format.width;
+                if size as usize > rest.len() {
+                    return Err(Error::Wav(format!(
+                        "the file is truncated: the header declares {} samples but only {} are present",
+                        size as usize / format.width,
+                        rest.len() / frame_bytes * format.channels
+                    )));
+                }
+                return Ok((format, &rest[..size as usize]));
+            }
+            _ => {}
+        }
+        // Skip the chunk and its pad byte; a chunk running past the end ends the walk above.
+        at = body_at.saturating_add(size as usize).saturating_add(size as usize & 1);
+    }
+}
+
+/// Read a `fmt ` chunk body (at least the 16 bytes of PCMWAVEFORMAT).
+fn parse_format(body: &[u8]) -> Result<Format> {
+    if body.len() < 16 {
+        return Err(Error::Wav(format!(
+            "the format (fmt) chunk is {} bytes, at least 16 are needed",
+            body.len()
+        )));
+    }
+    let u16_at = |i: usize| u16::from_le_bytes([body[i], body[i + 1]]);
+    let mut tag = u16_at(0);
+    let channels = u16_at(2) as usize;
+    let sample_rate_hz = u32::from_le_bytes([body[4], body[5], body[6], body[7]]);
+    let block_align = u16_at(12) as usize;
+    let bits = u16_at(14) as usize;
+    if channels == 0 {
+        return Err(Error::Wav("the header declares zero channels".into()));
+    }
+    if sample_rate_hz == 0 {
+        return Err(Error::Wav("the header declares a sample rate of 0 Hz".into()));
+    }
+    if tag == WAVE_FORMAT_EXTENSIBLE {
+        // WAVEFORMATEXTENSIBLE: cbSize, valid bits, channel mask, then the sub-format GUID.
+        if body.len() < 40 || u16_at(16) < 22 {
+            return Err(Error::Wav("the WAVE_FORMAT_EXTENSIBLE header is too short".into()));
+        }
+        if body[26..40] != SUBTYPE_GUID_TAIL {
+            return Err(Error::Wav("unsupported WAVE_FORMAT_EXTENSIBLE sub-format".into()));
+        }
+        tag = u16_at(24);
+    }
+    let encoding = match tag {
+        WAVE_FORMAT_PCM => Encoding::Pcm,
+        WAVE_FORMAT_IEEE_FLOAT => Encoding::Float,
+        WAVE_FORMAT_ALAW => Encoding::ALaw,
+        WAVE_FORMAT_MULAW => Encoding::MuLaw,
+        other => {
+            return Err(Error::Wav(format!(
+                "unsupported WAV encoding {} (format tag {other:#06x}); lipsurf reads PCM, float, A-law and µ-law",
+                encoding_name(other)
+            )))
+        }
+    };
+    // The container is what the samples occupy; bits may be fewer (24 valid bits in 4 bytes).
+    let width = if block_align == 0 || block_align % channels != 0 {
+        // A broken block align: fall back on the bits, rounded up to whole bytes.
+        bits.div_ceil(8)
+    } else {
+        block_align / channels
+    };
+    if width == 0 || bits > 8 * width {
+        return Err(Error::Wav(format!(
+            "the header declares {bits}-bit samples in {block_align}-byte frames of {channels} channels"
+        )));
+    }
+    Ok(Format { encoding, channels, sample_rate_hz, width })
+}
+
+/// A name for the format tags people meet in practice.
+fn encoding_name(tag: u16) -> &'static str {
+    match tag {
+        0x0002 => "Microsoft ADPCM",
+        0x0011 => "IMA ADPCM",
+        0x0031 => "GSM 6.10",
+        0x0050 => "MPEG",
+        0x0055 => "MP3",
+        0x00FF | 0x1610 => "AAC",
+        0x6750 | 0x674F => "Vorbis",
+        0xF1AC => "FLAC",
+        _ => "of an unknown kind",
+    }
+}
+
+/// What a file that is not a WAV file looks like, from its first bytes.
+fn sniff(bytes: &[u8]) -> Option<&'static str> {
+    let starts = |magic: &[u8]| bytes.starts_with(magic);
+    Some(if starts(b"\x89PNG") {
+        "a PNG image"
+    } else if starts(b"\xFF\xD8\xFF") {
+        "a JPEG image"
+    } else if starts(b"GIF8") {
+        "a GIF image"
+    } else if starts(b"%PDF") {
+        "a PDF document"
+    } else if starts(b"PK\x03\x04") {
+        "a ZIP archive"
+    } else if starts(b"fLaC") {
+        "a FLAC file"
+    } else if starts(b"OggS") {
+        "an Ogg file"
+    } else if starts(b"ID3") || (bytes.len() > 1 && bytes[0] == 0xFF && bytes[1] & 0xE0 == 0xE0) {
+        "an MP3 file"
+    } else if bytes.len() > 8 && &bytes[4..8] == b"ftyp" {
+        "an MP4/M4A file"
+    } else if starts(b"FORM") {
+        "an AIFF file"
+    } else if starts(b"RIFF") {
+        "a RIFF file of another kind"
+    } else if starts(b"{") || starts(b"[") {
+        "a JSON document"
+    } else {
+        return None;
+    })
+}
+
+/// G.711 A-law to 16-bit linear (ITU-T G.711: even bits inverted, sign bit set for
+/// positive values, 3-bit segment, 4-bit step, each step centred in its interval).
+const ALAW: [i16; 256] = {
+    let mut t = [0i16; 256];
+    let mut i = 0;
+    while i < 256 {
+        let a = (i as u8) ^ 0x55;
+        let segment = ((a >> 4) & 7) as i32;
+        let step = (a & 0x0F) as i32;
+        let magnitude = if segment == 0 { (step << 4) + 8 } else { ((step << 4) + 0x108) << (segment - 1) };
+        t[i] = if a & 0x80 != 0 { magnitude as i16 } else { -magnitude as i16 };
+        i += 1;
+    }
+    t
+};
+
+/// G.711 µ-law to 16-bit linear (all bits inverted, sign bit set for negative values,
+/// biased exponent–mantissa with the bias 0x84 removed).
+const MULAW: [i16; 256] = {
+    let mut t = [0i16; 256];
+    let mut i = 0;
+    while i < 256 {
+        let u = !(i as u8);
+        let exponent = ((u >> 4) & 7) as i32;
+        let mantissa = (u & 0x0F) as i32;
+        let magnitude = (((mantissa << 3) + 0x84) << exponent) - 0x84;
+        t[i] = if u & 0x80 != 0 { -magnitude as i16 } else { magnitude as i16 };
+        i += 1;
+    }
+    t
+};
 
 /// Decode interleaved little-endian samples of `width` bytes and average the channels.
 /// Generic over the decoder so each format compiles to its own tight loop.
@@ -100,20 +316,6 @@ pub fn encode_wav_i16(samples: &[f32], sample_rate_hz: u32) -> Vec<u8> {
         w.finalize().expect("in-memory finalize");
     }
     out.into_inner()
-}
-
-fn wav_error(e: hound::Error) -> Error {
-    match e {
-        hound::Error::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
-            Error::Wav("the file is truncated".into())
-        }
-        hound::Error::IoError(io) => Error::Wav(io.to_string()),
-        hound::Error::FormatError(m) => Error::Wav(m.to_string()),
-        hound::Error::TooWide => Error::Wav("sample width is too large".into()),
-        hound::Error::UnfinishedSample => Error::Wav("the file ends inside a sample (truncated)".into()),
-        hound::Error::Unsupported => Error::Wav("unsupported WAV encoding".into()),
-        hound::Error::InvalidSampleFormat => Error::Wav("invalid sample format".into()),
-    }
 }
 
 #[cfg(test)]
@@ -190,5 +392,140 @@ mod tests {
         for (a, b) in x.iter().zip(&back.samples) {
             assert!((a - b).abs() < 1e-4);
         }
+    }
+
+    /// A WAV file of raw `data` with a hand-built `fmt ` chunk (`fmt_extra` after its 16 bytes).
+    fn raw_wav(
+        tag: u16,
+        channels: u16,
+        rate: u32,
+        width: u16,
+        bits: u16,
+        fmt_extra: &[u8],
+        data: &[u8],
+    ) -> Vec<u8> {
+        let mut fmt = Vec::new();
+        fmt.extend(tag.to_le_bytes());
+        fmt.extend(channels.to_le_bytes());
+        fmt.extend(rate.to_le_bytes());
+        fmt.extend((rate * (width * channels) as u32).to_le_bytes());
+        fmt.extend((width * channels).to_le_bytes());
+        fmt.extend(bits.to_le_bytes());
+        fmt.extend(fmt_extra);
+        let mut out = b"RIFF\0\0\0\0WAVEfmt ".to_vec();
+        out.extend((fmt.len() as u32).to_le_bytes());
+        out.extend(&fmt);
+        out.extend(b"data");
+        out.extend((data.len() as u32).to_le_bytes());
+        out.extend(data);
+        let riff = (out.len() - 8) as u32;
+        out[4..8].copy_from_slice(&riff.to_le_bytes());
+        out
+    }
+
+    fn extensible(valid_bits: u16, sub_tag: u16) -> Vec<u8> {
+        let mut e = 22u16.to_le_bytes().to_vec();
+        e.extend(valid_bits.to_le_bytes());
+        e.extend(4u32.to_le_bytes());
+        e.extend(sub_tag.to_le_bytes());
+        e.extend(SUBTYPE_GUID_TAIL);
+        e
+    }
+
+    #[test]
+    fn g711_tables_match_the_standard() {
+        // Reference points of ITU-T G.711 (and of every codec that implements it).
+        assert_eq!((ALAW[0xD5], ALAW[0x55], ALAW[0xAA], ALAW[0x2A]), (8, -8, 32_256, -32_256));
+        assert_eq!((MULAW[0xFF], MULAW[0x7F], MULAW[0x80], MULAW[0x00]), (0, 0, 32_124, -32_124));
+        assert_eq!((MULAW[0xFE], MULAW[0x7E]), (8, -8));
+        // Each law is odd: flipping the sign bit negates the value.
+        for i in 0..128 {
+            assert_eq!(ALAW[i], -ALAW[i | 0x80], "A-law {i:#x}");
+            assert_eq!(MULAW[i], -MULAW[i | 0x80], "µ-law {i:#x}");
+        }
+        // And monotonic in magnitude along its code order.
+        let mut a: Vec<i16> = ALAW.to_vec();
+        a.sort_unstable();
+        a.dedup();
+        assert_eq!(a.len(), 256, "A-law has 256 distinct levels");
+        let mut u: Vec<i16> = MULAW.to_vec();
+        u.sort_unstable();
+        u.dedup();
+        assert_eq!(u.len(), 255, "µ-law has 255 distinct levels (two zeros)");
+    }
+
+    #[test]
+    fn alaw_and_mulaw_files_decode_plain_and_extensible() {
+        let codes: Vec<u8> = (0..=255).collect();
+        for (tag, table) in [(WAVE_FORMAT_ALAW, &ALAW), (WAVE_FORMAT_MULAW, &MULAW)] {
+            let plain = decode_wav(&raw_wav(tag, 1, 8_000, 1, 8, &0u16.to_le_bytes(), &codes)).unwrap();
+            let ext =
+                decode_wav(&raw_wav(WAVE_FORMAT_EXTENSIBLE, 1, 8_000, 1, 8, &extensible(8, tag), &codes))
+                    .unwrap();
+            assert_eq!(plain.sample_rate_hz, 8_000);
+            assert_eq!(plain, ext);
+            for (i, s) in plain.samples.iter().enumerate() {
+                assert_eq!(*s, table[i] as f32 / 32_768.0);
+            }
+        }
+    }
+
+    #[test]
+    fn samples_are_read_by_their_container() {
+        // 24 valid bits in 4-byte containers, as WAVE_FORMAT_EXTENSIBLE writers store them.
+        let values = [0x0012_3400i32, -0x0800_0000, 0x7FFF_FF00];
+        let data: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let audio = decode_wav(&raw_wav(WAVE_FORMAT_EXTENSIBLE, 1, 48_000, 4, 32, &extensible(24, 1), &data))
+            .unwrap();
+        let want: Vec<f32> = values.iter().map(|&v| v as f32 / 2_147_483_648.0).collect();
+        assert_eq!(audio.samples, want);
+        // 64-bit float.
+        let data: Vec<u8> = [0.25f64, -0.5].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let audio = decode_wav(&raw_wav(WAVE_FORMAT_IEEE_FLOAT, 1, 16_000, 8, 64, &[], &data)).unwrap();
+        assert_eq!(audio.samples, vec![0.25, -0.5]);
+    }
+
+    #[test]
+    fn header_sizes_are_not_trusted() {
+        let pcm: Vec<u8> = (0..200i16).flat_map(|v| (v * 100).to_le_bytes()).collect();
+        let good = raw_wav(WAVE_FORMAT_PCM, 1, 16_000, 2, 16, &[], &pcm);
+        let want = decode_wav(&good).unwrap();
+        // A wrong RIFF size does not matter.
+        let mut riff = good.clone();
+        riff[4..8].copy_from_slice(&7u32.to_le_bytes());
+        assert_eq!(decode_wav(&riff).unwrap(), want);
+        // An unknown data size (streamed) means "to the end".
+        let mut streamed = good.clone();
+        streamed[40..44].copy_from_slice(&u32::MAX.to_le_bytes());
+        assert_eq!(decode_wav(&streamed).unwrap(), want);
+        // Ten hours claimed, 200 samples present: a truncation error, nothing allocated for it.
+        let mut long = good.clone();
+        long[40..44].copy_from_slice(&(10 * 3600 * 16_000 * 2u32).to_le_bytes());
+        let e = decode_wav(&long).unwrap_err().to_string();
+        assert!(e.contains("truncated") && e.contains("576000000 samples") && e.contains("200"), "{e}");
+        // A chunk of odd length before the data is padded to a word.
+        let mut padded = good[..36].to_vec();
+        padded.extend(b"LIST\x03\0\0\0abc\0");
+        padded.extend(&good[36..]);
+        assert_eq!(decode_wav(&padded).unwrap(), want);
+        // A chunk size that runs past the end.
+        let mut runaway = good[..36].to_vec();
+        runaway.extend(b"junk\xF0\xFF\xFF\xFF");
+        assert!(decode_wav(&runaway).unwrap_err().to_string().contains("truncated"));
+    }
+
+    #[test]
+    fn unreadable_formats_name_what_they_are() {
+        let e = |b: &[u8]| decode_wav(b).unwrap_err().to_string();
+        assert!(e(b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR").contains("a PNG image"));
+        assert!(e(b"ID3\x04\0\0\0\0\0\0").contains("an MP3 file"));
+        assert!(e(&raw_wav(0x55, 1, 44_100, 1, 0, &[], &[0; 10])).contains("MP3 (format tag 0x0055)"));
+        assert!(e(&raw_wav(WAVE_FORMAT_PCM, 0, 44_100, 2, 16, &[], &[0; 10])).contains("zero channels"));
+        assert!(e(&raw_wav(WAVE_FORMAT_PCM, 1, 0, 2, 16, &[], &[0; 10])).contains("0 Hz"));
+        assert!(e(&raw_wav(WAVE_FORMAT_PCM, 1, 8_000, 2, 24, &[], &[0; 10])).contains("24-bit"));
+        assert!(e(&raw_wav(WAVE_FORMAT_PCM, 1, 8_000, 2, 16, &[], &[])).contains("no audio samples"));
+        let mut ext = extensible(16, 1);
+        ext[10] = 0x42;
+        assert!(e(&raw_wav(WAVE_FORMAT_EXTENSIBLE, 1, 8_000, 2, 16, &ext, &[0; 4])).contains("sub-format"));
     }
 }
