@@ -123,17 +123,64 @@ test('the WebM video has a video and an audio track and the audio’s duration',
   }, bytes.toString('base64'));
   expect(duration.width).toBe(128);
   expect(duration.height).toBe(128);
-  // MediaRecorder records in real time: it starts a little after it is asked to (the first
-  // milliseconds of sound are then missing) and stops when the page's timer tells it to (late
-  // on a busy machine: that much more sound). The page measures the stop's lateness. The issue
-  // asks for ±1 frame; on this 2-core machine under load the start alone varies by up to two
-  // frames, so the bound here is three frames and the measured figure is reported.
+  const frame_s = 1 / timeline.fps;
+  const encoder = await page.evaluate(() => window.__lipsurf!.flow!.videoEncoder());
   const late_s = (await page.evaluate(() => window.__lipsurf!.flow!.videoStopLate_s())) ?? NaN;
-  expect(late_s).toBeGreaterThanOrEqual(0);
-  expect(late_s).toBeLessThan(0.25);
   test.info().annotations.push({
     type: 'video duration',
-    description: `${duration.duration.toFixed(4)} s for ${timeline.duration_s.toFixed(4)} s of audio, stopped ${(late_s * 1000).toFixed(1)} ms late`,
+    description: `${encoder}: ${duration.duration.toFixed(4)} s for ${timeline.duration_s.toFixed(4)} s of audio`,
   });
-  expect(Math.abs(duration.duration - (timeline.duration_s + late_s))).toBeLessThanOrEqual(3 / timeline.fps);
+  if (encoder === 'media-recorder') {
+    // The fallback records in real time and cannot promise ±1 frame (it starts and stops late).
+    expect(Math.abs(duration.duration - (timeline.duration_s + late_s))).toBeLessThanOrEqual(3 * frame_s);
+    return;
+  }
+  expect(encoder).toBe('webcodecs');
+  console.log(`video: ${encoder}, ${duration.duration.toFixed(4)} s for ${timeline.duration_s.toFixed(4)} s of audio at ${timeline.fps} fps`);
+  expect(Math.abs(duration.duration - timeline.duration_s)).toBeLessThanOrEqual(frame_s);
+  // The blocks themselves: one picture per frame at k / fps, and Opus audio to the end of the sound.
+  const blocks = simpleBlocks(bytes);
+  const pictures = blocks.filter((b) => b.track === 1);
+  const audio = blocks.filter((b) => b.track === 2);
+  expect(pictures.length).toBe(Math.ceil(timeline.duration_s * timeline.fps - 1e-9));
+  expect(pictures[0]!.key).toBe(true);
+  for (const [k, b] of pictures.entries()) expect(Math.abs(b.time_ms - (1000 * k) / timeline.fps)).toBeLessThanOrEqual(1);
+  const videoEnd_s = pictures.at(-1)!.time_ms / 1000 + frame_s;
+  expect(Math.abs(videoEnd_s - timeline.duration_s)).toBeLessThanOrEqual(frame_s);
+  const audioEnd_s = audio.at(-1)!.time_ms / 1000 + 0.02; // 20 ms Opus frames
+  expect(Math.abs(audioEnd_s - timeline.duration_s)).toBeLessThanOrEqual(frame_s);
 });
+
+/** The SimpleBlocks of a WebM file (track, time in ms, key flag), walking its EBML tree. */
+function simpleBlocks(file: Buffer): { track: number; time_ms: number; key: boolean }[] {
+  const vint = (at: number, keepMarker: boolean) => {
+    const first = file[at]!;
+    let length = 1;
+    while (length <= 8 && !(first & (0x80 >> (length - 1)))) length++;
+    let value = keepMarker ? first : first & (0xff >> length);
+    for (let i = 1; i < length; i++) value = value * 256 + file[at + i]!;
+    return { value, length };
+  };
+  const MASTERS = new Set([0x18538067, 0x1f43b675]); // Segment, Cluster
+  const out: { track: number; time_ms: number; key: boolean }[] = [];
+  const walk = (start: number, end: number, clusterMs: number) => {
+    let at = start;
+    while (at < end) {
+      const id = vint(at, true);
+      const size = vint(at + id.length, false);
+      const body = at + id.length + size.length;
+      if (MASTERS.has(id.value)) walk(body, body + size.value, clusterMs);
+      else if (id.value === 0xe7) {
+        clusterMs = 0;
+        for (let i = 0; i < size.value; i++) clusterMs = clusterMs * 256 + file[body + i]!;
+      } else if (id.value === 0xa3) {
+        const track = vint(body, false);
+        const rel = file.readInt16BE(body + track.length);
+        out.push({ track: track.value, time_ms: clusterMs + rel, key: (file[body + track.length + 2]! & 0x80) !== 0 });
+      }
+      at = body + size.value;
+    }
+  };
+  walk(0, file.length, 0);
+  return out;
+}

@@ -21,6 +21,7 @@ import {
   type TimelineSettingsPatch,
 } from './lipsurf.ts';
 import { Player, outputContextTime, type PlaybackAnchor } from './player.ts';
+import { canEncodeVideo, encodeVideo } from './video.ts';
 
 export interface FlowOptions {
   /** The page's engine (made at page load, so its worker and WASM are ready before a drop). */
@@ -408,6 +409,19 @@ export function mountFlow(options: FlowOptions): Flow {
     } else if (format === 'webm') {
       if (!current.audio) throw new Error('the browser could not decode this file for playback');
       const size = Number(el.videoSize.value);
+      const progress = (f: number) => {
+        el.exportStatus.textContent = `Encoding the video… ${Math.round(f * 100)} %`;
+      };
+      // WebCodecs where the browser has VP8/VP9 and Opus encoders (faster than real time, exact
+      // length); else MediaRecorder, which records in real time.
+      if (await canEncodeVideo(size, current.timeline.fps, current.audio.numberOfChannels)) {
+        const blob = await encodeVideo(current.audio, current.timeline, size, progress);
+        videoEncoder = 'webcodecs';
+        videoStopLate_s = 0;
+        download(blob, `${stem}.webm`);
+        return;
+      }
+      videoEncoder = 'media-recorder';
       const blob = await recordVideo(
         current.audio,
         current.timeline,
