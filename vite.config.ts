@@ -73,5 +73,9 @@ export default defineConfig({
     target: 'es2022',
     // Never turn an asset into a data: URL: the WASM must be fetched from the origin.
     assetsInlineLimit: 0,
+    // The three pages: Animate (index.html), Train and Live.
+    rollupOptions: {
+      input: { index: 'index.html', train: 'train.html', live: 'live.html' },
+    },
   },
 });

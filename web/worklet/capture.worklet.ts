@@ -1,31 +1,50 @@
-// Microphone capture: mixes the input to mono and posts it to the page in chunks of about
-// 50 ms (the live view analyses these). Runs on the audio rendering thread, so it allocates
-// only when a chunk is handed over (the buffer moves to the page).
+// Microphone capture on the audio rendering thread: every render quantum is mixed to mono into
+// a preallocated ring and forwarded, raw, in one-quantum blocks from a fixed pool of buffers
+// that the reader sends back (see shared/capture-ring.ts). Nothing is allocated in process().
+//
+// The page hands the worklet a MessagePort of the voice worker ({type: 'connect', port}), so
+// samples go straight to the analysis without passing through the page's busy main thread;
+// until then (or without one) blocks go to the node's own port.
 
-import { mixToMonoInto } from '../shared/audio.ts';
-import { Chunker } from '../shared/chunker.ts';
-import type { CaptureMessage } from '../shared/protocol.ts';
+import { CaptureRing, type CapturePort, type CaptureReturn } from '../shared/capture-ring.ts';
 
-const CHUNK_SECONDS = 0.05;
-/** Frames in one render quantum (Web Audio fixes it at 128). */
-const QUANTUM_FRAMES = 128;
+/** About 1.4 s of ring at 48 kHz; 64 one-quantum blocks in flight (170 ms). */
+const RING_QUANTA = 512;
+const POOL_BLOCKS = 64;
+const BLOCK_QUANTA = 1;
+/** A stats message about twice a second at 48 kHz. */
+const STATS_EVERY_QUANTA = 188;
+
+declare const currentFrame: number;
 
 class CaptureProcessor extends AudioWorkletProcessor {
-  private readonly chunker = new Chunker(Math.max(128, Math.round(sampleRate * CHUNK_SECONDS)), (chunk) => {
-    const message: CaptureMessage = {
-      type: 'chunk',
-      samples: chunk,
-      sampleRateHz: sampleRate,
-      quantumTimeS: currentTime,
-    };
-    this.port.postMessage(message, [chunk.buffer as ArrayBuffer]);
-  });
+  private target: CapturePort;
+  private readonly ring: CaptureRing;
 
-  private readonly mono = new Float32Array(QUANTUM_FRAMES);
+  constructor() {
+    super();
+    this.target = this.port;
+    const forward: CapturePort = { postMessage: (m, t) => this.target.postMessage(m, t) };
+    this.ring = new CaptureRing(forward, {
+      ringQuanta: RING_QUANTA,
+      poolBlocks: POOL_BLOCKS,
+      blockQuanta: BLOCK_QUANTA,
+      sampleRateHz: sampleRate,
+      statsEveryQuanta: STATS_EVERY_QUANTA,
+    });
+    const onReturn = (event: { data: unknown }) => {
+      const m = event.data as CaptureReturn | { type: 'connect'; port: MessagePort };
+      if (m.type === 'return') this.ring.giveBack(m.samples);
+      else if (m.type === 'connect') {
+        this.target = m.port;
+        m.port.onmessage = onReturn;
+      }
+    };
+    this.port.onmessage = onReturn;
+  }
 
   process(inputs: Float32Array[][]): boolean {
-    const channels = inputs[0];
-    if (channels && channels.length > 0) this.chunker.push(mixToMonoInto(channels, this.mono));
+    this.ring.process(inputs[0] ?? [], currentFrame, currentTime);
     return true;
   }
 }

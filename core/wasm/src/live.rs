@@ -17,7 +17,7 @@
 use lipsurf_core::live::{LiveAnalyzer, LiveState};
 use lipsurf_core::model::{LivePredictor, Model as CoreModel};
 use lipsurf_core::timeline::{LiveSmoother, LiveSmootherSettings};
-use lipsurf_core::{Error, MouthParams, Pulse, Result};
+use lipsurf_core::{AnalysisSettings, Error, MouthParams, Pulse, Result};
 use wasm_bindgen::prelude::*;
 
 use crate::js_error;
@@ -46,9 +46,15 @@ pub(crate) struct LiveCore {
 }
 
 impl LiveCore {
-    pub(crate) fn new(model: &CoreModel, rate_hz: u32) -> Result<LiveCore> {
+    /// A pipeline through `model`, analysing with `settings` (the model's own when `None`).
+    pub(crate) fn new(
+        model: &CoreModel,
+        rate_hz: u32,
+        settings: Option<AnalysisSettings>,
+    ) -> Result<LiveCore> {
+        let settings = settings.unwrap_or_else(|| model.analysis_settings().clone());
         Ok(LiveCore {
-            analyzer: LiveAnalyzer::new(model.analysis_settings().clone(), rate_hz)?,
+            analyzer: LiveAnalyzer::new(settings, rate_hz)?,
             predictor: model.live(),
             smoother: LiveSmoother::new(LiveSmootherSettings::default())?,
             silence: model.silence(),
@@ -141,15 +147,29 @@ pub struct LiveVoice {
 #[wasm_bindgen]
 impl LiveVoice {
     /// A live pipeline for `rate_hz` input through the model `model_json` (a `lipsurf-model`
-    /// document) or, when absent, the built-in model.
+    /// document) or, when absent, the built-in model. `analysis_json` (an `AnalysisSettings`
+    /// document) overrides the model's analysis settings: the Train page uses the trainer's
+    /// settings to show a take's pulses where the trainer will see them (the mouth values are
+    /// then not the model's, and are not shown).
     #[wasm_bindgen(constructor)]
-    pub fn new(model_json: Option<String>, rate_hz: u32) -> std::result::Result<LiveVoice, JsError> {
+    pub fn new(
+        model_json: Option<String>,
+        rate_hz: u32,
+        analysis_json: Option<String>,
+    ) -> std::result::Result<LiveVoice, JsError> {
         let model = match model_json {
             Some(text) => CoreModel::from_json(&text),
             None => CoreModel::builtin(),
         }
         .map_err(js_error)?;
-        LiveCore::new(&model, rate_hz).map(|core| LiveVoice { core }).map_err(js_error)
+        let settings = match analysis_json {
+            Some(text) => Some(
+                serde_json::from_str::<AnalysisSettings>(&text)
+                    .map_err(|e| JsError::new(&format!("analysis settings: {e}")))?,
+            ),
+            None => None,
+        };
+        LiveCore::new(&model, rate_hz, settings).map(|core| LiveVoice { core }).map_err(js_error)
     }
 
     /// Feeds a block of mono samples. New pulses are written as rows of `FIELDS` numbers into
@@ -210,7 +230,7 @@ mod tests {
     }
 
     fn run(model: &CoreModel, x: &[f32], rate: u32, block: usize) -> (Vec<[f64; FIELDS]>, Vec<[f32; 4]>) {
-        let mut live = LiveCore::new(model, rate).unwrap();
+        let mut live = LiveCore::new(model, rate, None).unwrap();
         let mut rows = vec![0.0; MAX_PULSES_PER_CALL * FIELDS];
         let mut mouth = [0f32; 4];
         let mut out = Vec::new();
@@ -263,7 +283,7 @@ mod tests {
     #[test]
     fn small_buffers_and_bad_input_are_errors_or_counted() {
         let model = CoreModel::builtin().unwrap();
-        let mut live = LiveCore::new(&model, 16_000).unwrap();
+        let mut live = LiveCore::new(&model, 16_000, None).unwrap();
         let mut mouth = [0f32; 4];
         assert!(live.push(&[0.0; 10], &mut [], &mut [0f32; 3]).is_err());
         assert!(live.push(&[f32::NAN], &mut [], &mut mouth).is_err());
@@ -271,6 +291,8 @@ mod tests {
         let written = live.push(&x, &mut [0.0; FIELDS], &mut mouth).unwrap();
         assert!(written <= 1);
         assert!(live.overflowed > 0, "the pulses beyond the row buffer were not counted");
-        assert!(LiveCore::new(&model, 100).is_err());
+        assert!(LiveCore::new(&model, 100, None).is_err());
+        let bad = AnalysisSettings { min_f0_hz: -1.0, ..AnalysisSettings::default() };
+        assert!(LiveCore::new(&model, 16_000, Some(bad)).is_err());
     }
 }

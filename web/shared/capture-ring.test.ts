@@ -1,0 +1,89 @@
+import assert from 'node:assert/strict';
+import { describe, it } from 'node:test';
+import { CaptureRing, QUANTUM_FRAMES, type CaptureBlock, type CapturePort } from './capture-ring.ts';
+
+/** A reader that keeps what it gets; `hold` buffers are kept before any is given back. */
+function reader() {
+  const got: { startFrame: number; enteredAt_s: number; samples: number[]; buffer: Float32Array }[] = [];
+  const stats: unknown[] = [];
+  const port: CapturePort = {
+    postMessage(m: unknown) {
+      const b = m as CaptureBlock | { type: 'stats' };
+      if (b.type === 'samples') {
+        got.push({ startFrame: b.startFrame, enteredAt_s: b.enteredAt_s, samples: [...b.samples], buffer: b.samples });
+      } else stats.push({ ...b });
+    },
+  };
+  return { port, got, stats };
+}
+
+const options = { ringQuanta: 8, poolBlocks: 4, blockQuanta: 1, sampleRateHz: 48_000, statsEveryQuanta: 1000 };
+
+function quantum(start: number, channels = 1): Float32Array[] {
+  return Array.from({ length: channels }, (_, c) => Float32Array.from({ length: QUANTUM_FRAMES }, (_, i) => start + i + c * 0.5));
+}
+
+describe('CaptureRing', () => {
+  it('forwards every sample in order when the reader keeps up, and mixes channels to mono', () => {
+    const r = reader();
+    const ring = new CaptureRing(r.port, options);
+    for (let q = 0; q < 20; q++) {
+      ring.process(quantum(q * QUANTUM_FRAMES, 2), q * QUANTUM_FRAMES, q * 0.01);
+      const last = r.got[r.got.length - 1]!;
+      ring.giveBack(last.buffer);
+    }
+    assert.equal(r.got.length, 20);
+    const all = r.got.flatMap((g) => g.samples);
+    assert.deepEqual(all, Array.from({ length: 20 * QUANTUM_FRAMES }, (_, i) => i + 0.25));
+    assert.equal(ring.counters.droppedQuanta, 0);
+    assert.equal(r.got[5]!.startFrame, 5 * QUANTUM_FRAMES);
+    assert.equal(r.got[5]!.enteredAt_s, 0.05);
+  });
+
+  it('holds blocks while the pool is empty and sends them, stamped with their own entry time, when buffers come back', () => {
+    const r = reader();
+    const ring = new CaptureRing(r.port, options);
+    for (let q = 0; q < 6; q++) ring.process(quantum(q * QUANTUM_FRAMES), q * QUANTUM_FRAMES, q * 0.01);
+    assert.equal(r.got.length, 4, 'only the pool size can be in flight');
+    ring.giveBack(r.got[0]!.buffer);
+    assert.equal(r.got.length, 5);
+    assert.equal(r.got[4]!.startFrame, 4 * QUANTUM_FRAMES);
+    assert.ok(Math.abs(r.got[4]!.enteredAt_s - (0.05 - QUANTUM_FRAMES / 48_000)) < 1e-12);
+    assert.equal(ring.counters.droppedQuanta, 0);
+  });
+
+  it('counts overwritten and skipped quanta as dropped', () => {
+    const r = reader();
+    const ring = new CaptureRing(r.port, options);
+    for (let q = 0; q < 14; q++) ring.process(quantum(q * QUANTUM_FRAMES), q * QUANTUM_FRAMES, 0);
+    // 4 in flight, 8 in the ring: 14 - 12 overwritten.
+    assert.equal(ring.counters.droppedQuanta, 2);
+    for (const g of r.got.slice()) ring.giveBack(g.buffer);
+    assert.equal(r.got[4]!.startFrame, 6 * QUANTUM_FRAMES, 'the oldest held quanta were the ones lost');
+    ring.process(quantum(0), 20 * QUANTUM_FRAMES, 0);
+    assert.equal(ring.counters.droppedQuanta, 2 + 6, 'a jump of the frame counter is counted');
+    ring.giveBack(new Float32Array(3));
+    assert.equal(ring.freeBuffers <= options.poolBlocks, true, 'a foreign buffer is not taken into the pool');
+  });
+
+  it('costs well under 0.1 ms per quantum (figure printed, not asserted)', () => {
+    const input = quantum(0);
+    const buffers: Float32Array[] = [];
+    const capture: CapturePort = {
+      postMessage(m: unknown) {
+        const b = m as CaptureBlock;
+        if (b.type === 'samples') buffers.push(b.samples);
+      },
+    };
+    const timed = new CaptureRing(capture, { ...options, ringQuanta: 512, poolBlocks: 64 });
+    const n = 200_000;
+    const t0 = performance.now();
+    for (let q = 0; q < n; q++) {
+      timed.process(input, q * QUANTUM_FRAMES, 0);
+      timed.giveBack(buffers.pop()!);
+    }
+    const us = ((performance.now() - t0) / n) * 1000;
+    console.log(`capture worklet: ${us.toFixed(2)} µs per 128-frame quantum (process + hand-over, Node ${process.version})`);
+    assert.equal(timed.counters.droppedQuanta, 0);
+  });
+});

@@ -1,0 +1,172 @@
+// The capture worklet's buffering, kept free of worklet globals so it can be tested and timed
+// in Node.
+//
+// Each render quantum is mixed to mono into a preallocated ring. Whole blocks leave the ring
+// in buffers from a fixed pool: a buffer is transferred to the reader with its message and the
+// reader transfers it back when done, so process() never allocates sample storage. When the
+// reader falls behind and the ring is full, the oldest quanta are overwritten and counted as
+// dropped; quanta the audio thread itself skipped (a gap in the frame counter) count too.
+
+/** Frames in one render quantum (Web Audio fixes it at 128). */
+export const QUANTUM_FRAMES = 128;
+
+/** A block of captured samples on its way to the reader (the object itself is reused). */
+export interface CaptureBlock {
+  type: 'samples';
+  /** Mono samples; the buffer is transferred and must be sent back with a 'return' message. */
+  samples: Float32Array;
+  /** Stream frame index of samples[0] (0 = the first frame captured). */
+  startFrame: number;
+  /**
+   * AudioContext time (s) at which the block's last quantum entered the worklet (the
+   * `currentTime` of that process() call): the start of the latency measurement.
+   */
+  enteredAt_s: number;
+  sampleRateHz: number;
+}
+
+export interface CaptureStats {
+  type: 'stats';
+  /** Quanta processed. */
+  quanta: number;
+  /** Quanta lost: overwritten in the ring before the reader took them, or skipped by the audio thread. */
+  droppedQuanta: number;
+  /** Blocks handed to the reader. */
+  blocksSent: number;
+}
+
+/** The reader's half: gives a buffer back to the pool. */
+export interface CaptureReturn {
+  type: 'return';
+  samples: Float32Array;
+}
+
+export type FromCapture = CaptureBlock | CaptureStats;
+
+export interface CapturePort {
+  postMessage(message: unknown, transfer?: ArrayBuffer[]): void;
+}
+
+/** How many quanta the ring holds, blocks in the pool, and quanta per block. */
+export interface CaptureRingOptions {
+  ringQuanta: number;
+  poolBlocks: number;
+  blockQuanta: number;
+  sampleRateHz: number;
+  /** Quanta between two stats messages. */
+  statsEveryQuanta: number;
+}
+
+export class CaptureRing {
+  private readonly ring: Float32Array;
+  private readonly ringFrames: number;
+  private readonly blockFrames: number;
+  /** Free buffers of the pool (a stack, filled to `free`). */
+  private readonly pool: Float32Array[];
+  private free: number;
+  /** One reusable message per pool slot's use. */
+  private readonly block: CaptureBlock;
+  private readonly transfer: ArrayBuffer[] = [new ArrayBuffer(0)];
+  private readonly stats: CaptureStats = { type: 'stats', quanta: 0, droppedQuanta: 0, blocksSent: 0 };
+  /** Frames written into the ring, and frames handed to the reader (or dropped). */
+  private written = 0;
+  private sent = 0;
+  private lastFrame = -1;
+  private enteredAt_s = 0;
+
+  constructor(
+    private readonly port: CapturePort,
+    private readonly options: CaptureRingOptions,
+  ) {
+    const { ringQuanta, poolBlocks, blockQuanta } = options;
+    if (!(ringQuanta >= blockQuanta && blockQuanta >= 1 && poolBlocks >= 1)) {
+      throw new Error('the capture ring must hold at least one block, and the pool at least one buffer');
+    }
+    this.ringFrames = ringQuanta * QUANTUM_FRAMES;
+    this.blockFrames = blockQuanta * QUANTUM_FRAMES;
+    this.ring = new Float32Array(this.ringFrames);
+    this.pool = Array.from({ length: poolBlocks }, () => new Float32Array(this.blockFrames));
+    this.free = poolBlocks;
+    this.block = { type: 'samples', samples: this.pool[0]!, startFrame: 0, enteredAt_s: 0, sampleRateHz: options.sampleRateHz };
+  }
+
+  /** Counters so far (for tests; the reader gets them as 'stats' messages). */
+  get counters(): Readonly<CaptureStats> {
+    return this.stats;
+  }
+
+  /** Buffers currently free in the pool. */
+  get freeBuffers(): number {
+    return this.free;
+  }
+
+  /**
+   * One render quantum: `channels` are the input's channels (empty when the input has none),
+   * `frame` the audio thread's frame counter, `time_s` its clock.
+   */
+  process(channels: readonly Float32Array[], frame: number, time_s: number): void {
+    const stats = this.stats;
+    stats.quanta++;
+    if (this.lastFrame >= 0 && frame > this.lastFrame + QUANTUM_FRAMES) {
+      stats.droppedQuanta += Math.round((frame - this.lastFrame - QUANTUM_FRAMES) / QUANTUM_FRAMES);
+    }
+    this.lastFrame = frame;
+    this.enteredAt_s = time_s;
+    const at = this.written % this.ringFrames;
+    const n = channels.length;
+    if (n === 0) {
+      this.ring.fill(0, at, at + QUANTUM_FRAMES);
+    } else {
+      const first = channels[0]!;
+      if (n === 1) {
+        this.ring.set(first.subarray(0, QUANTUM_FRAMES), at);
+      } else {
+        const scale = 1 / n;
+        for (let i = 0; i < QUANTUM_FRAMES; i++) {
+          let sum = 0;
+          for (let c = 0; c < n; c++) sum += channels[c]![i] ?? 0;
+          this.ring[at + i] = sum * scale;
+        }
+      }
+    }
+    this.written += QUANTUM_FRAMES;
+    // Reader too slow: the oldest unsent quanta have just been overwritten.
+    if (this.written - this.sent > this.ringFrames) {
+      const lost = this.written - this.sent - this.ringFrames;
+      stats.droppedQuanta += lost / QUANTUM_FRAMES;
+      this.sent += lost;
+    }
+    this.flush();
+    if (stats.quanta % this.options.statsEveryQuanta === 0) this.port.postMessage(stats);
+  }
+
+  /** A buffer back from the reader. Buffers of another size are not ours and are ignored. */
+  giveBack(samples: Float32Array): void {
+    if (samples.length === this.blockFrames && this.free < this.pool.length) this.pool[this.free++] = samples;
+    this.flush();
+  }
+
+  private flush(): void {
+    while (this.written - this.sent >= this.blockFrames && this.free > 0) {
+      const buffer = this.pool[--this.free]!;
+      const from = this.sent % this.ringFrames;
+      const upto = from + this.blockFrames;
+      if (upto <= this.ringFrames) {
+        buffer.set(this.ring.subarray(from, upto));
+      } else {
+        const head = this.ringFrames - from;
+        buffer.set(this.ring.subarray(from), 0);
+        buffer.set(this.ring.subarray(0, this.blockFrames - head), head);
+      }
+      const b = this.block;
+      b.samples = buffer;
+      b.startFrame = this.sent;
+      // The block's last quantum entered `written - (sent + block)` frames before the newest one.
+      b.enteredAt_s = this.enteredAt_s - (this.written - this.sent - this.blockFrames) / this.options.sampleRateHz;
+      this.transfer[0] = buffer.buffer as ArrayBuffer;
+      this.sent += this.blockFrames;
+      this.stats.blocksSent++;
+      this.port.postMessage(b, this.transfer);
+    }
+  }
+}
