@@ -22,6 +22,7 @@ import {
 } from './lipsurf.ts';
 import { Player, outputContextTime, type PlaybackAnchor } from './player.ts';
 import { canEncodeVideo, encodeVideo } from './video.ts';
+import { listModels, onModelsChanged, type StoredModel } from './model-store.ts';
 
 export interface FlowOptions {
   /** The page's engine (made at page load, so its worker and WASM are ready before a drop). */
@@ -313,6 +314,31 @@ export function mountFlow(options: FlowOptions): Flow {
   for (const input of [el.smoothing, el.shortSilence, el.minSpeech]) {
     input.addEventListener('change', () => void reanimate());
   }
+
+  // ---- trained models saved by the Train page (IndexedDB), after "Built-in model" ----
+  const SAVED = 'saved:';
+  async function refreshSavedModels(): Promise<void> {
+    let listed: StoredModel[];
+    try {
+      listed = (await listModels()).models;
+    } catch {
+      return; // no IndexedDB (a private window may refuse it): only the built-in model and files
+    }
+    const selected = el.model.value;
+    for (const o of [...el.model.options]) if (o.value.startsWith(SAVED)) o.remove();
+    for (const key of [...models.keys()]) if (key.startsWith(SAVED)) models.delete(key);
+    listed.forEach((m, i) => {
+      const value = `${SAVED}${m.id}`;
+      models.set(value, m.json);
+      // new Option(text): the name is text, never markup.
+      el.model.add(new Option(`Trained: ${m.name}`, value), 1 + i);
+    });
+    const still = [...el.model.options].some((o) => o.value === selected);
+    el.model.value = still ? selected : 'builtin';
+    if (!still) void reanimate();
+  }
+  void refreshSavedModels();
+  onModelsChanged(() => void refreshSavedModels());
 
   el.modelFile.addEventListener('change', async () => {
     const file = el.modelFile.files?.[0];

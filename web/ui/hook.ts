@@ -13,6 +13,11 @@ export interface LipsurfHook {
   analyzePcm(pcm: PcmAudio): Promise<Analysed>;
   /** The playback flow: the timeline shown, the audio clock and the playback anchor. */
   flow?: FlowDebug;
+  /** The shared stores, as the Train and Live pages write them (tests put models and takes there). */
+  stores?: {
+    saveModel(name: string, json: string): Promise<{ id: string }>;
+    saveTake(wav: ArrayBuffer, name: string): Promise<string>;
+  };
 }
 
 declare global {

@@ -3,6 +3,8 @@
 
 import { SEGMENT_KINDS, segmentCounts } from '../shared/protocol.ts';
 import { openAudio, UserFacingError } from './decode.ts';
+import { saveModel } from './model-store.ts';
+import { loadTake, saveTake } from './take-store.ts';
 import { mountFlow, type LoadOutcome } from './flow.ts';
 import type { LipsurfHook } from './hook.ts';
 import { loadRenderer, PEAK_BLOCK_SAMPLES, sharedEngine, type AnalysisColumns } from './lipsurf.ts';
@@ -145,8 +147,32 @@ const hook: LipsurfHook = {
   analyzeWav: (bytes) => engine.analyzeOnly({ wav: bytes, pcm: null }),
   analyzePcm: (pcm) => engine.analyzeOnly({ wav: null, pcm }),
   flow: flow.debug,
+  stores: { saveModel, saveTake },
 };
 window.__lipsurf = hook;
+
+/**
+ * `index.html#take=<id>`: the Live page's recorded take, opened as if it had been dropped.
+ * The id is looked up in the take store only; it is never put into the page as markup.
+ */
+async function openTakeFromHash(): Promise<void> {
+  const m = /^#take=([\w-]{1,64})$/.exec(location.hash);
+  if (!m) return;
+  let file: File | null = null;
+  try {
+    file = await loadTake(m[1]!);
+  } catch (e) {
+    showError(`The take could not be read: ${e instanceof Error ? e.message : e}`);
+    return;
+  }
+  if (!file) {
+    showError('That take is no longer stored. Record it again on the Live page.');
+    return;
+  }
+  await analyzeFile(file);
+}
+void openTakeFromHash();
+window.addEventListener('hashchange', () => void openTakeFromHash());
 
 fileInput.addEventListener('change', () => {
   const file = fileInput.files?.[0];
