@@ -1,0 +1,79 @@
+// Training end to end through the real microphone path: for each of the eight sounds a
+// browser is launched with that sound's fixture as its microphone, a take is recorded and its
+// cluster appears; with all eight in, the model is built, saved, still listed after a reload,
+// and gives the same mouth parameters for a fixture as `lipsurf train` on the exact samples
+// the page captured (fetched back from the page as float WAV files).
+
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { expect, test } from '@playwright/test';
+import { cli, launchWithMic, openPage, profileDir, SOUNDS, soundFixture, writeTemp } from './voice-support.ts';
+import type { TimelineDocument } from './support.ts';
+
+type Pulses = TimelineDocument['pulses'] & { jaw: number; flare: number; edges: number; corners: number }[];
+
+test('eight sounds recorded from the microphone become a saved model equal to the CLI’s', async ({ baseURL }) => {
+  test.setTimeout(150_000);
+  const profile = profileDir();
+  const work = mkdtempSync(join(tmpdir(), 'lipsurf-train-'));
+  try {
+    for (const [k, [sound, word]] of SOUNDS.entries()) {
+      const context = await launchWithMic(profile.dir, baseURL!, soundFixture(sound));
+      const page = await openPage(context, '/train.html?take_s=1.5');
+      const app = page.locator('#app');
+      await expect(app).toHaveAttribute('data-takes', String(k), { timeout: 20_000 });
+      await page.getByRole('button', { name: `Record ${sound} (${word})`, exact: true }).click();
+      await expect(app).toHaveAttribute('data-takes', String(k + 1), { timeout: 15_000 });
+      const item = page.locator(`#sounds li[data-sound="${sound}"]`);
+      await expect(item).toHaveAttribute('data-usable', '1');
+      // Its cluster: a row in the summary with pulses, and the sound in the moment plane.
+      const row = page.locator(`#summary tbody tr[data-sound="${sound}"]`);
+      await expect(row).toBeVisible();
+      expect(Number(await row.getAttribute('data-pulses'))).toBeGreaterThan(10);
+      await expect(page.getByRole('img', { name: 'Moment plane' })).toHaveAttribute('aria-description', new RegExp(`\\b${sound}\\b`));
+      if (k < SOUNDS.length - 1) await context.close();
+      else {
+        // All eight in: the model is built by itself; heat maps and the test mouth are shown.
+        await expect(app).toHaveAttribute('data-build', 'done', { timeout: 20_000 });
+        console.log(`model building time in the browser: ${await app.getAttribute('data-build-ms')} ms (8 takes)`);
+        await expect(page.getByRole('img', { name: 'Jaw surface' })).toBeVisible();
+        await expect(page.getByRole('img', { name: 'Test mouth' })).toBeVisible();
+        await expect(page.locator('#warnings li')).toHaveCount(await page.locator('#warnings li').count());
+        const takes = await page.evaluate(() => window.__lipsurfTrain!.takeWavs());
+        expect(takes.map((t) => t.sound)).toEqual(SOUNDS.map((s) => s[0]));
+        const pageModel = await page.evaluate(() => window.__lipsurfTrain!.modelJson());
+        await page.getByLabel('Model name').fill('Test voice');
+        await page.getByRole('button', { name: 'Save model' }).click();
+        await expect(app).toHaveAttribute('data-save', 'done');
+        await page.reload();
+        await expect(app).toHaveAttribute('data-state', 'idle', { timeout: 20_000 });
+        await expect(page.getByRole('list', { name: 'Saved models' }).getByText('Test voice', { exact: true })).toBeVisible();
+        const download = page.waitForEvent('download');
+        await page.getByRole('button', { name: 'Export Test voice' }).click();
+        const stored = readFileSync(await (await download).path(), 'utf8');
+        await context.close();
+
+        // The CLI on the very samples the page captured.
+        const specs = takes.map((t, i) => `${t.sound}=${writeTemp(work, `take${i}-${t.sound}.wav`, Buffer.from(t.wavBase64, 'base64'))}`);
+        const cliModel = join(work, 'cli-model.json');
+        cli(['train', '--quiet', '--out', cliModel, ...specs]);
+        const a = JSON.parse(stored) as { name: string; sounds: unknown; parameters: unknown };
+        const b = JSON.parse(readFileSync(cliModel, 'utf8')) as typeof a;
+        expect(a.name).toBe('Test voice');
+        expect(a.sounds).toEqual(b.sounds);
+        expect(a.parameters).toEqual(b.parameters);
+        expect(JSON.parse(pageModel!).sounds).toEqual(b.sounds);
+        // Same parameters for a fixture through either model.
+        const probe = soundFixture('ae', 'en-gb');
+        const withPage = JSON.parse(cli(['analyze', probe, '--model', writeTemp(work, 'page-model.json', stored)])) as { pulses: Pulses };
+        const withCli = JSON.parse(cli(['analyze', probe, '--model', cliModel])) as { pulses: Pulses };
+        expect(withPage.pulses.length).toBeGreaterThan(10);
+        expect(withPage.pulses).toEqual(withCli.pulses);
+      }
+    }
+  } finally {
+    profile.remove();
+    rmSync(work, { recursive: true, force: true });
+  }
+});

@@ -1,0 +1,72 @@
+// Shared by the Train, Live and models specs: Chromium launched with a WAV file as its
+// microphone (one launch per file: the fake capture device reads one file per browser), in a
+// persistent profile so IndexedDB survives from one launch to the next.
+
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { chromium, expect, type BrowserContext, type Page } from '@playwright/test';
+import config, { CHROMIUM_ARGS } from '../../playwright.config.ts';
+import { cliBinary, fixture } from './support.ts';
+
+export const VOICE = 'en-us+m1';
+export const SOUNDS = [
+  ['aa', 'calm'],
+  ['ee', 'team'],
+  ['oo', 'zoom'],
+  ['ey', 'name'],
+  ['ae', 'jam'],
+  ['o', 'foam'],
+  ['z', 'easy'],
+  ['zh', 'pleasure'],
+] as const;
+
+export const soundFixture = (sound: string, voice = VOICE) => fixture(`voices/${voice}/${sound}_sus-a.wav`);
+
+const chromiumPath = (config.use?.launchOptions?.executablePath as string | undefined) ?? '/usr/bin/chromium';
+
+export function profileDir(): { dir: string; remove: () => void } {
+  const dir = mkdtempSync(join(tmpdir(), 'lipsurf-profile-'));
+  return { dir, remove: () => rmSync(dir, { recursive: true, force: true }) };
+}
+
+/**
+ * A browser whose microphone plays `wav` in a loop. `grant: false` leaves out the flag that
+ * accepts the permission prompt, so getUserMedia is refused as when a user clicks "Block".
+ */
+export async function launchWithMic(
+  profile: string,
+  baseURL: string,
+  wav: string | null,
+  grant = true,
+): Promise<BrowserContext> {
+  const args = [...CHROMIUM_ARGS, '--use-fake-device-for-media-stream'];
+  if (grant) args.push('--use-fake-ui-for-media-stream');
+  if (wav) args.push(`--use-file-for-fake-audio-capture=${wav}`);
+  return chromium.launchPersistentContext(profile, {
+    executablePath: chromiumPath,
+    headless: true,
+    args,
+    baseURL,
+  });
+}
+
+export async function openPage(context: BrowserContext, path: string): Promise<Page> {
+  const page = context.pages()[0] ?? (await context.newPage());
+  await page.goto(path);
+  await expect(page.locator('#app')).toHaveAttribute('data-state', /^(idle|error)$/, { timeout: 20_000 });
+  await expect(page.locator('#app')).toHaveAttribute('data-state', 'idle');
+  return page;
+}
+
+/** `lipsurf` with arguments; stdout as text. */
+export function cli(args: string[]): string {
+  return execFileSync(cliBinary(), args, { encoding: 'utf8', maxBuffer: 256 * 1024 * 1024 });
+}
+
+export function writeTemp(dir: string, name: string, bytes: Buffer | string): string {
+  const path = join(dir, name);
+  writeFileSync(path, bytes);
+  return path;
+}
