@@ -136,16 +136,16 @@ function wasmSize() {
 }
 
 /**
- * First-load bytes of the built app (dist/), gzipped as a static server would send them: the
- * JS chunks (page and worker), the WASM module (which embeds the built-in model), CSS and HTML.
+ * First-load bytes of the Animate page, gzipped as a static server would send them: the files
+ * a cold load fetched (`paths`, recorded by the load bench; else every asset of dist/): JS
+ * (page and worker), the WASM module (which embeds the built-in model), CSS and HTML.
  */
-function firstLoadSizes() {
-  const assets = join(root, 'dist', 'assets');
+function firstLoadSizes(paths) {
   const gz = (path) => gzipSync(readFileSync(path), { level: 9 }).length;
-  const sum = (ext) =>
-    readdirSync(assets)
-      .filter((f) => f.endsWith(ext))
-      .reduce((n, f) => n + gz(join(assets, f)), 0);
+  const files = (paths ?? readdirSync(join(root, 'dist', 'assets')).map((f) => `/assets/${f}`)).filter((p) =>
+    p.startsWith('/assets/'),
+  );
+  const sum = (ext) => files.filter((f) => f.endsWith(ext)).reduce((n, f) => n + gz(join(root, 'dist', f)), 0);
   const js = sum('.js');
   const wasm = sum('.wasm');
   const css = sum('.css');
@@ -193,7 +193,7 @@ async function main() {
   const flow = readJson('flow-bench.json');
   const playback = readJson('playback-bench.json');
   const load = readJson('load-bench.json');
-  const first = firstLoadSizes();
+  const first = firstLoadSizes(load?.assets ?? null);
 
   banner('figures');
   const times = (ms) => `${Math.round((SECONDS * 1000) / ms)}× real time`;

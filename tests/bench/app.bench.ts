@@ -91,9 +91,15 @@ test('first load: time to interactive', async ({ browser, baseURL }) => {
   const output = process.env['LIPSURF_BENCH_OUT'];
   test.skip(!output, 'run through `npm run bench`');
   const tti: number[] = [];
+  const assets = new Set<string>();
   for (let i = 0; i < LOADS + 1; i++) {
     // A fresh context each time: an empty HTTP cache, as a first visit.
     const context = await browser.newContext();
+    // What a first visit fetches, the worker's requests included (bench.mjs sizes these files).
+    context.on('request', (r) => {
+      const url = new URL(r.url());
+      if (url.origin === new URL(baseURL!).origin) assets.add(url.pathname);
+    });
     const page = await context.newPage();
     await page.goto(baseURL!);
     await expect(page.locator('#app')).toHaveAttribute('data-state', 'idle', { timeout: 15_000 });
@@ -101,7 +107,13 @@ test('first load: time to interactive', async ({ browser, baseURL }) => {
     await context.close();
     if (i > 0) tti.push(ms); // the first load warms the server's own caches
   }
-  const result = { loads: tti.length, tti_ms: quantile(tti, 0.5), best_tti_ms: Math.min(...tti), all_ms: tti };
+  const result = {
+    loads: tti.length,
+    tti_ms: quantile(tti, 0.5),
+    best_tti_ms: Math.min(...tti),
+    all_ms: tti,
+    assets: [...assets].sort(),
+  };
   console.log(
     `first load: time to interactive median ${result.tti_ms.toFixed(0)} ms, best ${result.best_tti_ms.toFixed(0)} ms (target ≤ 500 ms), ${result.loads} cold loads`,
   );
