@@ -119,7 +119,9 @@ export class CaptureRing {
     } else {
       const first = channels[0]!;
       if (n === 1) {
-        this.ring.set(first.subarray(0, QUANTUM_FRAMES), at);
+        // A plain loop: subarray() would allocate a view object per quantum.
+        const ring = this.ring;
+        for (let i = 0; i < QUANTUM_FRAMES; i++) ring[at + i] = first[i] ?? 0;
       } else {
         const scale = 1 / n;
         for (let i = 0; i < QUANTUM_FRAMES; i++) {
@@ -149,14 +151,12 @@ export class CaptureRing {
   private flush(): void {
     while (this.written - this.sent >= this.blockFrames && this.free > 0) {
       const buffer = this.pool[--this.free]!;
-      const from = this.sent % this.ringFrames;
-      const upto = from + this.blockFrames;
-      if (upto <= this.ringFrames) {
-        buffer.set(this.ring.subarray(from, upto));
-      } else {
-        const head = this.ringFrames - from;
-        buffer.set(this.ring.subarray(from), 0);
-        buffer.set(this.ring.subarray(0, this.blockFrames - head), head);
+      const ring = this.ring;
+      const size = this.ringFrames;
+      let from = this.sent % size;
+      for (let i = 0; i < buffer.length; i++) {
+        buffer[i] = ring[from]!;
+        if (++from === size) from = 0;
       }
       const b = this.block;
       b.samples = buffer;

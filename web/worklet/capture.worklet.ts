@@ -17,6 +17,9 @@ const STATS_EVERY_QUANTA = 188;
 
 declare const currentFrame: number;
 
+/** What process() passes for an input with no channels (one shared array, not a new one per call). */
+const NO_CHANNELS: Float32Array[] = [];
+
 class CaptureProcessor extends AudioWorkletProcessor {
   private target: CapturePort;
   private readonly ring: CaptureRing;
@@ -44,7 +47,7 @@ class CaptureProcessor extends AudioWorkletProcessor {
   }
 
   process(inputs: Float32Array[][]): boolean {
-    this.ring.process(inputs[0] ?? [], currentFrame, currentTime);
+    this.ring.process(inputs[0] ?? NO_CHANNELS, currentFrame, currentTime);
     return true;
   }
 }
