@@ -42,7 +42,7 @@ pub fn run(raw: &[String]) -> Result<(), CliError> {
     let mut settings = TrainSettings {
         analysis,
         adaptation,
-        max_points_per_sound: args.number("max-points", 12usize)?,
+        max_points_per_sound: args.number("max-points", TrainSettings::default().max_points_per_sound)?,
         name: args.value("name").unwrap_or("trained").to_string(),
         notes: args.values("note").to_vec(),
         ..TrainSettings::default()

@@ -14,6 +14,12 @@
 //!    do points that lie closer (in σ units) to another sound's cluster than to their own.
 //! 4. The cleaned cluster is reduced to at most [`TrainSettings::max_points_per_sound`]
 //!    representative points by k-medoids, so thousands of pulses don't make a noisy surface.
+//!    Enough of them (24) that each sound's points span its cluster: inside their hull the
+//!    surfaces are flat at the sound's table values, so a take that lands anywhere in its
+//!    cluster reads as that sound. With fewer points (12, or one per 8 pulses) the flat
+//!    part shrinks towards the centre and more of the cluster is a slope towards a
+//!    neighbour (measured in tests/accuracy_espeak.rs: trained-voice accuracy rose from
+//!    80.8 % to the figure printed there when this went from 12 to 24).
 //! 5. A report per sound (pulses used, spread, overlap with the others) and plain-language
 //!    warnings are returned with the model.
 
@@ -72,7 +78,7 @@ impl Default for TrainSettings {
             analysis: AnalysisSettings::default(),
             surface: SurfaceSettings::default(),
             adaptation: AdaptationSettings::none(),
-            max_points_per_sound: 12,
+            max_points_per_sound: 24,
             name: "trained".into(),
             method: "lipsurf train: steady voiced parts of labelled takes".into(),
             notes: Vec::new(),
@@ -580,7 +586,7 @@ pub fn build_model(takes: &[AnalysedTake], settings: &TrainSettings) -> Result<(
                 ));
             }
         }
-        let mut points = k_medoids(pts, settings.max_points_per_sound.min(pts.len().div_ceil(8).max(1)));
+        let mut points = k_medoids(pts, settings.max_points_per_sound);
         let same = |p: &[f64; 2], q: &[f64; 2]| (p[0] - q[0]).abs() < 1e-9 && (p[1] - q[1]).abs() < 1e-9;
         let clash = points.iter().find_map(|p| taken.iter().find(|t| same(p, &t.0)).map(|t| t.1));
         points.retain(|p| !taken.iter().any(|t| same(p, &t.0)));

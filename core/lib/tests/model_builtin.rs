@@ -24,6 +24,18 @@ fn script_list(name: &str) -> Vec<String> {
     line.split_once('(').unwrap().1.trim_end_matches(')').split_whitespace().map(str::to_string).collect()
 }
 
+/// A scalar `NAME=value` set in the script.
+fn script_value(name: &str) -> String {
+    let script = std::fs::read_to_string(repo().join("scripts/build-builtin-model.sh")).expect("script");
+    let prefix = format!("{name}=");
+    script
+        .lines()
+        .find_map(|l| l.strip_prefix(&prefix))
+        .unwrap_or_else(|| panic!("{name} in script"))
+        .trim()
+        .to_string()
+}
+
 #[test]
 fn builtin_model_matches_a_rebuild_from_the_fixtures() {
     if std::env::var("LIPSURF_REGENERATE").is_ok_and(|v| v == "1") {
@@ -63,8 +75,10 @@ fn builtin_model_matches_a_rebuild_from_the_fixtures() {
             }
         }
     }
+    let max_points = script_value("MAX_POINTS").parse().expect("MAX_POINTS is a number");
     let settings = TrainSettings {
         analysis: doc.analysis.clone(),
+        max_points_per_sound: max_points,
         surface: doc.surface.clone(),
         adaptation: doc.adaptation.settings.clone(),
         ..TrainSettings::default()

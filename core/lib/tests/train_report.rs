@@ -95,7 +95,8 @@ fn clusters_are_reduced_and_reported() {
     for (r, cluster) in report.sounds.iter().zip(&model.doc().sounds) {
         assert_eq!(r.takes_used, 5, "{}", r.sound);
         assert!(r.pulses_used >= 50, "{}: {} pulses", r.sound, r.pulses_used);
-        assert!((1..=12).contains(&r.points) && cluster.points.len() == r.points);
+        assert!((1..=TrainSettings::default().max_points_per_sound).contains(&r.points));
+        assert_eq!(cluster.points.len(), r.points);
         assert_eq!(r.overlaps.len(), 7);
         assert!(r.overlaps.windows(2).all(|w| w[0].1 >= w[1].1), "overlaps sorted, largest first");
         // Representatives are pulses of the cleaned cluster (within 3 σ of the raw pooled
