@@ -2,9 +2,16 @@
 // the timeline the page shows.
 
 import { readFileSync } from 'node:fs';
-import { basename } from 'node:path';
+import { basename, join } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
-import { recordCspViolations } from './support.ts';
+import { recordCspViolations, repoRoot } from './support.ts';
+
+/** The built-in model's document under another name (a valid model file a user could pick). */
+export function builtinModelNamed(name: string): string {
+  const doc = JSON.parse(readFileSync(join(repoRoot, 'core/lib/assets/builtin-model.json'), 'utf8'));
+  doc.name = name;
+  return JSON.stringify(doc);
+}
 
 /**
  * Drops `file` (a path, or a name and bytes) on the page: a DataTransfer holding the File is

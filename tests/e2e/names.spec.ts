@@ -3,10 +3,9 @@
 // from the Live page as if it had been dropped; the pages share one nav.
 
 import { readFileSync } from 'node:fs';
-import { join } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
-import { ARCTIC, openApp, repoRoot } from './support.ts';
-import { dropFile, guardThePage, settled } from './drop-helpers.ts';
+import { ARCTIC, openApp } from './support.ts';
+import { builtinModelNamed, dropFile, guardThePage, settled } from './drop-helpers.ts';
 
 guardThePage();
 
@@ -24,12 +23,6 @@ function noDialogs(page: Page): string[] {
 
 async function noInjectedElements(page: Page) {
   expect(await page.locator('main img, main b, select img').count()).toBe(0);
-}
-
-function builtinModel(name: string): string {
-  const doc = JSON.parse(readFileSync(join(repoRoot, 'core/lib/assets/builtin-model.json'), 'utf8'));
-  doc.name = name;
-  return JSON.stringify(doc);
 }
 
 test('a file named with markup is shown as text, in the results and in messages', async ({ page }) => {
@@ -58,7 +51,7 @@ test('trained models appear in the Model select by their names, as text, and are
   // The Train page saves through the model store; a second tab's save is announced too.
   const id = await page.evaluate(
     ([n, json]) => window.__lipsurf!.stores!.saveModel(n!, json!).then((m) => m.id),
-    [modelName, builtinModel(modelName)],
+    [modelName, builtinModelNamed(modelName)],
   );
   const select = page.getByLabel('Model', { exact: true });
   const option = select.locator(`option[value="saved:${id}"]`);

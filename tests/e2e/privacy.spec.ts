@@ -3,10 +3,9 @@
 
 import { spawn } from 'node:child_process';
 import { readFileSync } from 'node:fs';
-import { join } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
 import { analyzeFile, ARCTIC, fixture, openApp, repoRoot } from './support.ts';
-import { dropFile, settled } from './drop-helpers.ts';
+import { builtinModelNamed, dropFile, settled } from './drop-helpers.ts';
 
 test('every request stays on the origin while the app loads and analyses', async ({ page, baseURL }) => {
   const origin = new URL(baseURL!).origin;
@@ -80,12 +79,10 @@ test('no request leaves the origin across the whole flow, and the WASM is fetche
   await page.getByRole('button', { name: 'Pause' }).click();
   await page.getByRole('img', { name: 'Timeline' }).click();
   await page.getByLabel('Frames per second').selectOption('24');
-  const doc = JSON.parse(readFileSync(join(repoRoot, 'core/lib/assets/builtin-model.json'), 'utf8'));
-  doc.name = 'privacy voice';
   await page.getByLabel('Model file').setInputFiles({
     name: 'voice.json',
     mimeType: 'application/json',
-    buffer: Buffer.from(JSON.stringify(doc)),
+    buffer: Buffer.from(builtinModelNamed('privacy voice')),
   });
   await expect.poll(() => page.evaluate(() => window.__lipsurf!.flow!.modelName())).toBe('privacy voice');
   for (const format of ['json', 'csv', 'rhubarb-tsv', 'rhubarb-json', 'rhubarb-xml', 'dat']) await exportAs(page, format);
