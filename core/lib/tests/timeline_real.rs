@@ -12,8 +12,9 @@
 use std::path::{Path, PathBuf};
 
 use lipsurf_core::analysis::Analyzer;
-use lipsurf_core::model::Model;
+use lipsurf_core::model::{Model, Sound};
 use lipsurf_core::timeline::{build_timeline, Timeline, TimelineSettings};
+use lipsurf_core::train::{analyse_take, build_model, Take, TrainSettings};
 use lipsurf_core::wav::read_wav_file;
 
 const VOWELS: [&str; 6] = ["aa", "ee", "oo", "ey", "ae", "o"];
@@ -107,4 +108,67 @@ fn smoothing_steadies_held_vowels_of_real_analyses() {
     assert!(medians[2] <= 0.35 * medians[0], "smoothing removes less than expected: {medians:?}");
     assert!(medians[2] <= 0.8 * medians[1], "the hold filter no longer helps: {medians:?}");
     assert!(medians[2] <= 0.08, "held vowels jitter more than before: {medians:?}");
+}
+
+/// The same measurement with each voice's own trained model (trained on its sustained take
+/// at pitch 50 / speed 150 and both words; measured on the other two sustained takes): its
+/// clusters do not overlap the way the pooled built-in clusters do, so a held vowel stays
+/// on its sound's flat part more of the time. Measured: median 0.028 against the built-in
+/// model's 0.062 on the same takes — less than half, but still over the 0.02 target: the
+/// per-pulse moments of a held synthetic vowel scatter across its cluster's edge now and then.
+#[test]
+fn own_trained_models_jitter_less_than_the_builtin() {
+    let settings = TrainSettings::default();
+    let mut analyzer = Analyzer::new(settings.analysis.clone()).unwrap();
+    let builtin = Model::builtin().expect("built-in model");
+    let mut builtin_analyzer = Analyzer::new(builtin.analysis_settings().clone()).unwrap();
+    let timeline = TimelineSettings::default();
+    let (mut own, mut pooled) = (Vec::new(), Vec::new());
+    let mut voices: Vec<PathBuf> =
+        std::fs::read_dir(voices_dir()).expect("voice fixtures").map(|e| e.unwrap().path()).collect();
+    voices.sort();
+    for voice in &voices {
+        let mut takes = Vec::new();
+        for sound in Sound::ALL {
+            for variant in ["sus-c", "word-a", "word-b"] {
+                let audio = read_wav_file(&voice.join(format!("{}_{variant}.wav", sound.id()))).unwrap();
+                let take = Take {
+                    sound,
+                    samples: audio.samples,
+                    sample_rate_hz: audio.sample_rate_hz,
+                    source: variant.into(),
+                    speaker: String::new(),
+                };
+                takes.push(analyse_take(&mut analyzer, &take));
+            }
+        }
+        let (model, _) = build_model(&takes, &settings).expect("model");
+        for vowel in VOWELS {
+            for take in ["a", "b"] {
+                let audio = read_wav_file(&voice.join(format!("{vowel}_sus-{take}.wav"))).unwrap();
+                let analysis = analyzer.analyze(&audio.samples, audio.sample_rate_hz).unwrap();
+                let mine =
+                    held_rms(&build_timeline(&analysis, &model.predict(&analysis), &timeline).unwrap());
+                let analysis = builtin_analyzer.analyze(&audio.samples, audio.sample_rate_hz).unwrap();
+                let theirs =
+                    held_rms(&build_timeline(&analysis, &builtin.predict(&analysis), &timeline).unwrap());
+                if let (Some(a), Some(b)) = (mine, theirs) {
+                    own.push(a);
+                    pooled.push(b);
+                }
+            }
+        }
+    }
+    let n = own.len();
+    assert!(n >= 80, "only {n} sustained vowels analysed");
+    let (own_median, pooled_median) = (quantile(&mut own, 0.5), quantile(&mut pooled, 0.5));
+    println!(
+        "{n} held-out sustained vowels, default timeline at 30 fps, worst parameter per take: \
+         own trained model RMS change median {own_median:.4} (90th pct {:.4}), built-in {pooled_median:.4} \
+         (90th pct {:.4}); target 0.02",
+        quantile(&mut own, 0.9),
+        quantile(&mut pooled, 0.9)
+    );
+    assert!(own_median < pooled_median, "a voice's own model no longer jitters less than the built-in");
+    assert!(own_median <= 0.035, "held vowels jitter more than before with their own model: {own_median:.4}");
 }
