@@ -31,6 +31,9 @@ pub const FIELDS: usize = 15;
 pub const MAX_PULSES_PER_CALL: usize = 160;
 /// Unvoiced input between two silence inputs to the smoother.
 const SILENCE_STEP_S: f64 = 0.01;
+/// The mouth starts closing only this long after the end of the last pulse: the analyzer's
+/// newest frame sits at the edge of its window and may read unvoiced in the middle of a vowel.
+const CLOSE_AFTER_S: f64 = 0.06;
 
 /// The live pipeline without the JS boundary (tested natively).
 pub(crate) struct LiveCore {
@@ -41,6 +44,8 @@ pub(crate) struct LiveCore {
     pulses: Vec<Pulse>,
     mouth: MouthParams,
     last_input_t_s: f64,
+    /// End of the last pulse (its start plus its period).
+    last_pulse_end_s: f64,
     /// Pulses that did not fit the caller's row buffer (reported, never silently lost).
     overflowed: u64,
 }
@@ -61,6 +66,7 @@ impl LiveCore {
             pulses: Vec::with_capacity(MAX_PULSES_PER_CALL),
             mouth: MouthParams::CLOSED,
             last_input_t_s: f64::NEG_INFINITY,
+            last_pulse_end_s: f64::NEG_INFINITY,
             overflowed: 0,
         })
     }
@@ -80,6 +86,7 @@ impl LiveCore {
             let (m, v) = self.predictor.adaptation().apply(p.mean_khz, p.variance_khz2);
             self.mouth = self.smoother.push(raw, p.t_s);
             self.last_input_t_s = p.t_s;
+            self.last_pulse_end_s = p.t_s + p.period_s;
             if written < capacity {
                 let s = self.mouth;
                 let row = [
@@ -105,7 +112,9 @@ impl LiveCore {
                 self.overflowed += 1;
             }
         }
-        if self.pulses.is_empty() && !state.voiced && state.time_s - self.last_input_t_s >= SILENCE_STEP_S {
+        let quiet =
+            self.pulses.is_empty() && !state.voiced && state.time_s - self.last_pulse_end_s >= CLOSE_AFTER_S;
+        if quiet && state.time_s - self.last_input_t_s >= SILENCE_STEP_S {
             self.mouth = self.smoother.push(self.silence, state.time_s);
             self.last_input_t_s = state.time_s;
         }
@@ -123,6 +132,7 @@ impl LiveCore {
         self.smoother.reset();
         self.mouth = MouthParams::CLOSED;
         self.last_input_t_s = f64::NEG_INFINITY;
+        self.last_pulse_end_s = f64::NEG_INFINITY;
     }
 }
 
@@ -247,17 +257,29 @@ mod tests {
 
     #[test]
     fn an_open_vowel_opens_the_mouth_and_silence_closes_it() {
+        // At 48 kHz, a microphone's usual rate, as the browser delivers it.
         let model = CoreModel::builtin().unwrap();
-        let rate = 16_000;
-        let mut x = vec![0.0f32; 8000];
+        let rate = 48_000;
+        let mut x16 = vec![0.0f32; 8000];
         for _ in 0..3 {
-            x.extend(fixture("voices/en-us+m1/aa_sus-a.wav"));
+            x16.extend(fixture("voices/en-us+m1/aa_sus-a.wav"));
         }
-        x.extend(vec![0.0f32; 16_000]);
+        x16.extend(vec![0.0f32; 16_000]);
+        let mut x = Vec::new();
+        lipsurf_core::resample::Resampler::new(16_000, rate, 7_000.0).unwrap().process(&x16, &mut x);
         let (rows, mouths) = run(&model, &x, rate, 128);
         assert!(rows.len() > 50, "{} pulses", rows.len());
         let peak_jaw = mouths.iter().map(|m| m[0]).fold(0.0f32, f32::max);
         assert!(peak_jaw > 0.3, "jaw only reached {peak_jaw}");
+        // While the vowel holds, the smoothed mouth sits where the pulses are (it is not
+        // pulled towards silence between pulses).
+        let held: Vec<&[f64; FIELDS]> = rows.iter().filter(|r| r[0] > 1.0 && r[0] < 2.0).collect();
+        let mut raw: Vec<f64> = held.iter().map(|r| r[7]).collect();
+        let mut smooth: Vec<f64> = held.iter().map(|r| r[11]).collect();
+        raw.sort_by(f64::total_cmp);
+        smooth.sort_by(f64::total_cmp);
+        let (r, s) = (raw[raw.len() / 2], smooth[smooth.len() / 2]);
+        assert!((r - s).abs() < 0.05, "smoothed jaw {s} vs per-pulse {r}");
         let last = mouths.last().unwrap();
         assert!(last[0].abs() < 0.05, "mouth still open after 1 s of silence: {last:?}");
         for w in rows.windows(2) {
