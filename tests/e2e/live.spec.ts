@@ -1,11 +1,15 @@
 // The Live page through the real microphone path (Chromium's fake capture device playing a
-// fixture): /aa/ opens the mouth and the readout tracks the CLI's values for that fixture;
+// fixture): /aa/ opens the mouth and the readout tracks the CLI's values for that fixture (the
+// CLI on the very samples the page captured, through a CLI-trained model of the same voice);
 // latency from a sample entering the worklet to the frame that shows it, and dropped quanta
 // over a run (LIPSURF_LIVE_RUN_S seconds, 20 by default), are printed; permission denied and
 // an unplugged device give a message and a Retry; "Record take" hands a take to the Animate page.
 
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { expect, test } from '@playwright/test';
-import { cli, launchWithMic, openPage, profileDir, soundFixture } from './voice-support.ts';
+import { cli, launchWithMic, openPage, profileDir, SOUNDS, soundFixture, writeTemp } from './voice-support.ts';
 
 const RUN_S = Number(process.env['LIPSURF_LIVE_RUN_S'] || 20);
 
@@ -22,69 +26,101 @@ function pct(v: number[], q: number): number {
 test('live /aa/: the mouth opens, tracks the CLI, and the latency and dropped quanta are measured', async ({ baseURL }) => {
   test.setTimeout(60_000 + RUN_S * 1000);
   const profile = profileDir();
+  const work = mkdtempSync(join(tmpdir(), 'lipsurf-live-'));
   const wav = soundFixture('aa');
   const context = await launchWithMic(profile.dir, baseURL!, wav);
   try {
+    // A speaker model of the fixture voice made by the CLI (no speaker adaptation, so the live
+    // values and the CLI's depend on the pulses alone), saved through the store.
+    const model = join(work, 'voice.json');
+    cli(['train', '--quiet', '--name', 'Fixture voice', '--out', model, ...SOUNDS.map(([s]) => `${s}=${soundFixture(s)}`)]);
+    const setup = await openPage(context, '/train.html');
+    await setup.evaluate((json) => window.__lipsurfModels!.save('Fixture voice', json), readFileSync(model, 'utf8'));
     const page = await openPage(context, '/live.html');
     const app = page.locator('#app');
+    await page.getByLabel('Model').selectOption({ label: 'Fixture voice' });
     await page.getByRole('button', { name: 'Start microphone' }).click();
     await expect(app).toHaveAttribute('data-mic', 'on');
     await expect
       .poll(async () => Number(await page.locator('#readout').getAttribute('data-jaw')), { timeout: 10_000 })
       .toBeGreaterThan(0.3);
     await page.waitForTimeout(RUN_S * 1000);
-
-    const { history, latencies, frames, dropped } = await page.evaluate(() => ({
-      history: window.__lipsurfLive!.history(),
+    const { latencies, frames, dropped } = await page.evaluate(() => ({
       latencies: window.__lipsurfLive!.latencies_ms(),
       frames: window.__lipsurfLive!.frameIntervals_ms(),
       dropped: window.__lipsurfLive!.dropped(),
     }));
-    // The CLI's per-pulse values for the same fixture through the same (built-in) model.
-    const doc = JSON.parse(cli(['analyze', wav])) as { pulses: { jaw: number; flare: number; edges: number; corners: number }[] };
-    const steady = history.filter((h) => h.t_s > 1.0);
-    expect(steady.length).toBeGreaterThan(50);
-    for (const [i, p] of (['jaw', 'flare', 'edges', 'corners'] as const).entries()) {
-      const live = median(steady.map((h) => h.smoothed[i]!));
-      const file = median(doc.pulses.map((q) => q[p]));
-      console.log(`live ${p}: median ${live.toFixed(3)} (CLI ${file.toFixed(3)})`);
-      expect(Math.abs(live - file)).toBeLessThan(0.12);
-    }
     const frame = median(frames);
     console.log(
       `live latency sample→drawn frame: median ${median(latencies).toFixed(1)} ms, 95 % ${pct(latencies, 0.95).toFixed(1)} ms, ` +
         `max ${Math.max(...latencies).toFixed(1)} ms over ${latencies.length} pulses; display frame ${frame.toFixed(1)} ms ` +
-        `(headless Chromium, fake capture device, 2 busy cores)`,
+        `(headless Chromium, fake capture device, shared busy cores)`,
     );
     console.log(`dropped quanta: ${dropped.dropped} of ${dropped.quanta} in a ${RUN_S} s run`);
     expect(latencies.length).toBeGreaterThan(50);
     await expect(page.getByTestId('latency')).toContainText('median');
 
-    // An unplugged device: a message and a Retry that works; the page still works.
-    await page.evaluate(() => window.__lipsurfLive!.unplug());
-    await expect(page.getByRole('alert')).toContainText('disconnected');
-    await page.getByRole('button', { name: 'Retry' }).click();
-    await expect(app).toHaveAttribute('data-mic', 'on');
-
-    // Record take → saved and opened on the Animate page.
+    // Record a take; while it records, the live values; then the CLI on the very samples taken.
     await page.getByRole('button', { name: 'Record take' }).click();
     await expect(app).toHaveAttribute('data-record', 'recording');
-    await page.waitForTimeout(1200);
+    const from = await page.evaluate(() => window.__lipsurfLive!.history().length);
+    await page.waitForTimeout(2500);
+    const history = (await page.evaluate(() => window.__lipsurfLive!.history())).slice(from);
     await page.getByRole('button', { name: 'Stop recording' }).click();
     await page.waitForURL(/index\.html#take=/, { timeout: 10_000 });
     const id = decodeURIComponent(new URL(page.url()).hash.replace('#take=', ''));
-    const size = await page.evaluate(
+    const takeBase64 = await page.evaluate(
       (id) =>
-        new Promise<number>((resolve) => {
+        new Promise<string>((resolve) => {
           const open = indexedDB.open('lipsurf-takes');
           open.onsuccess = () => {
             const r = open.result.transaction('takes').objectStore('takes').get(id);
-            r.onsuccess = () => resolve((r.result as { wav: ArrayBuffer } | undefined)?.wav.byteLength ?? 0);
+            r.onsuccess = () => {
+              const u8 = new Uint8Array((r.result as { wav: ArrayBuffer }).wav);
+              let s = '';
+              for (let i = 0; i < u8.length; i += 0x8000) s += String.fromCharCode(...u8.subarray(i, i + 0x8000));
+              resolve(btoa(s));
+            };
           };
         }),
       id,
     );
-    expect(size).toBeGreaterThan(44 + 4 * 48_000 * 0.8);
+    const take = writeTemp(work, 'take.wav', Buffer.from(takeBase64, 'base64'));
+    const doc = JSON.parse(cli(['analyze', take, '--model', model])) as { duration_s: number; pulses: { jaw: number; flare: number; edges: number; corners: number }[] };
+    expect(doc.duration_s).toBeGreaterThan(2);
+    expect(history.length).toBeGreaterThan(50);
+    for (const [i, p] of (['jaw', 'flare', 'edges', 'corners'] as const).entries()) {
+      const raw = median(history.map((h) => h.raw[i]!));
+      const smoothed = median(history.map((h) => h.smoothed[i]!));
+      const file = median(doc.pulses.map((q) => q[p]));
+      console.log(`live ${p}: per pulse ${raw.toFixed(3)}, smoothed ${smoothed.toFixed(3)}; CLI on the take ${file.toFixed(3)}`);
+      expect(Math.abs(raw - file)).toBeLessThan(0.05);
+      expect(Math.abs(smoothed - file)).toBeLessThan(0.08);
+    }
+    expect(median(history.map((h) => h.smoothed[0]!))).toBeGreaterThan(0.3);
+  } finally {
+    await context.close();
+    profile.remove();
+    rmSync(work, { recursive: true, force: true });
+  }
+});
+
+test('an unplugged microphone: a message and a Retry that works', async ({ baseURL }) => {
+  const profile = profileDir();
+  const context = await launchWithMic(profile.dir, baseURL!, soundFixture('aa'));
+  try {
+    const page = await openPage(context, '/live.html');
+    const app = page.locator('#app');
+    await page.getByRole('button', { name: 'Start microphone' }).click();
+    await expect(app).toHaveAttribute('data-mic', 'on');
+    await page.evaluate(() => window.__lipsurfLive!.unplug());
+    await expect(page.getByRole('alert')).toContainText('disconnected');
+    await expect(app).toHaveAttribute('data-mic', 'unplugged');
+    await page.getByRole('button', { name: 'Retry' }).click();
+    await expect(app).toHaveAttribute('data-mic', 'on');
+    await expect
+      .poll(async () => Number(await page.locator('#readout').getAttribute('data-jaw')), { timeout: 10_000 })
+      .toBeGreaterThan(0.2);
   } finally {
     await context.close();
     profile.remove();

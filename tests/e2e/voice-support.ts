@@ -70,3 +70,25 @@ export function writeTemp(dir: string, name: string, bytes: Buffer | string): st
   writeFileSync(path, bytes);
   return path;
 }
+
+/**
+ * Deep equality with numbers equal to `relative` of their size: the browser runs the core as
+ * WebAssembly, whose floating-point library functions (exp, ln, powf…) round differently from
+ * the native ones in the last bits.
+ */
+export function expectClose(actual: unknown, expected: unknown, relative = 1e-6, path = '$'): void {
+  if (typeof expected === 'number') {
+    expect(typeof actual, path).toBe('number');
+    const a = actual as number;
+    expect(Math.abs(a - expected), `${path}: ${a} vs ${expected}`).toBeLessThanOrEqual(relative * Math.max(1, Math.abs(expected)));
+  } else if (Array.isArray(expected)) {
+    expect(Array.isArray(actual), path).toBe(true);
+    expect((actual as unknown[]).length, `${path}.length`).toBe(expected.length);
+    expected.forEach((e, i) => expectClose((actual as unknown[])[i], e, relative, `${path}[${i}]`));
+  } else if (expected && typeof expected === 'object') {
+    expect(Object.keys(actual as object).sort(), path).toEqual(Object.keys(expected).sort());
+    for (const [k, e] of Object.entries(expected)) expectClose((actual as Record<string, unknown>)[k], e, relative, `${path}.${k}`);
+  } else {
+    expect(actual, path).toEqual(expected);
+  }
+}
