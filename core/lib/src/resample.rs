@@ -13,6 +13,8 @@ use crate::{Error, Result};
 /// Above this many polyphase branches the phase is quantised to this many steps
 /// (time error below 1/8192 of an input sample: far under the analysis' resolution).
 const MAX_PHASES: usize = 4096;
+/// Longest output period whose windows are tabulated (see `Resampler::pattern`).
+const MAX_PATTERN: u64 = 16_384;
 
 /// A designed resampler from one rate to another.
 #[derive(Debug, Clone)]
@@ -29,6 +31,13 @@ pub struct Resampler {
     phases: usize,
     /// Input samples before the centre tap.
     half: usize,
+    /// Output j and output j + up read the same coefficient row, `down` input samples apart.
+    /// For one such period (when `up` is small enough to tabulate): per output, the offset of
+    /// its first input sample from the period's start (`1 − half` or later) and the start of
+    /// its coefficient row. Empty when `up` is too large; the loop then steps the phase itself.
+    pattern: Vec<(isize, usize)>,
+    /// Input samples spanned by the outputs in `pattern`.
+    pattern_step: isize,
 }
 
 fn gcd(a: u64, b: u64) -> u64 {
@@ -82,6 +91,7 @@ impl Resampler {
         let half = taps / 2;
         let phases = (up as usize).min(MAX_PHASES);
         let fc = cutoff_hz / fin; // cycles per input sample
+        let i0_beta = bessel_i0(beta);
         let mut table = vec![0.0f32; phases * taps];
         for p in 0..phases {
             let frac = p as f64 / phases as f64;
@@ -98,11 +108,7 @@ impl Resampler {
                     (std::f64::consts::PI * x).sin() / (std::f64::consts::PI * x)
                 };
                 let r = t / (half as f64);
-                let w = if r.abs() >= 1.0 {
-                    0.0
-                } else {
-                    bessel_i0(beta * (1.0 - r * r).sqrt()) / bessel_i0(beta)
-                };
+                let w = if r.abs() >= 1.0 { 0.0 } else { bessel_i0(beta * (1.0 - r * r).sqrt()) / i0_beta };
                 *v = 2.0 * fc * sinc * w;
                 sum += *v;
             }
@@ -111,7 +117,27 @@ impl Resampler {
                 *dst = (*v / sum) as f32;
             }
         }
-        Ok(Resampler { in_rate_hz, out_rate_hz, up, down, taps, table, phases, half })
+        let mut r = Resampler {
+            in_rate_hz,
+            out_rate_hz,
+            up,
+            down,
+            taps,
+            table,
+            phases,
+            half,
+            pattern: Vec::new(),
+            pattern_step: 0,
+        };
+        if up <= MAX_PATTERN {
+            // Whole periods, at least 64 outputs (decimation by 2 has a period of one).
+            let periods = 64u64.div_ceil(up);
+            let mut pattern = Vec::with_capacity((periods * up) as usize);
+            r.windows((periods * up) as usize, |start, row| pattern.push((start, row)));
+            r.pattern = pattern;
+            r.pattern_step = (periods * down) as isize;
+        }
+        Ok(r)
     }
 
     pub fn in_rate_hz(&self) -> u32 {
@@ -149,31 +175,45 @@ impl Resampler {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn run_avx(&self, input: &[f32], out: &mut [f32]) {
-        // SAFETY (closure): only reached on CPUs with AVX; slices have equal length.
-        self.run(input, out, |a, b| unsafe { x86::dot_avx(a, b) });
+        // SAFETY (closure): only reached on CPUs with AVX; `run` passes equal lengths that are
+        // a multiple of 16 (the taps).
+        self.run(input, out, |a, b| unsafe { x86::dot16_avx(a, b) });
     }
 
-    /// The polyphase loop. Windows that lie inside the input are read in place; only the
-    /// few at either edge are copied into a zero-padded scratch window.
-    #[inline(always)]
-    fn run(&self, input: &[f32], out: &mut [f32], kernel: impl Fn(&[f32], &[f32]) -> f32) {
-        // Output j sits at input position j·down/up = base + num/up; step it incrementally.
+    /// Calls `visit(start, row)` for outputs 0..n: the input index of the output's first
+    /// window sample (may be before 0 or run past the end) and the start of its coefficient row.
+    /// Output j sits at input position j·down/up = base + num/up; stepped incrementally.
+    fn windows(&self, n: usize, mut visit: impl FnMut(isize, usize)) {
         let (step_base, step_num) = ((self.down / self.up) as usize, self.down % self.up);
         let exact = self.phases as u64 == self.up;
         let (mut base, mut num) = (0usize, 0u64);
-        let mut edge = vec![0.0f32; self.taps];
-        for y in out.iter_mut() {
+        for _ in 0..n {
             let p = if exact {
                 num as usize
             } else {
                 ((num * self.phases as u64 + self.up / 2) / self.up) as usize
             };
             let (b, p) = if p == self.phases { (base + 1, 0) } else { (base, p) };
-            let coeffs = &self.table[p * self.taps..(p + 1) * self.taps];
-            // First input sample under the window (may be before 0 or run past the end).
-            let start = b as isize + 1 - self.half as isize;
-            *y = if start >= 0 && start as usize + self.taps <= input.len() {
-                kernel(&input[start as usize..start as usize + self.taps], coeffs)
+            visit(b as isize + 1 - self.half as isize, p * self.taps);
+            base += step_base;
+            num += step_num;
+            if num >= self.up {
+                num -= self.up;
+                base += 1;
+            }
+        }
+    }
+
+    /// The polyphase loop. Windows that lie inside the input are read in place; only the
+    /// few at either edge are copied into a zero-padded scratch window.
+    #[inline(always)]
+    fn run(&self, input: &[f32], out: &mut [f32], kernel: impl Fn(&[f32], &[f32]) -> f32) {
+        let taps = self.taps;
+        let mut edge = vec![0.0f32; taps];
+        let mut one = |y: &mut f32, start: isize, row: usize| {
+            let coeffs = &self.table[row..row + taps];
+            *y = if start >= 0 && start as usize + taps <= input.len() {
+                kernel(&input[start as usize..start as usize + taps], coeffs)
             } else {
                 for (k, v) in edge.iter_mut().enumerate() {
                     let j = start + k as isize;
@@ -181,12 +221,23 @@ impl Resampler {
                 }
                 kernel(&edge, coeffs)
             };
-            base += step_base;
-            num += step_num;
-            if num >= self.up {
-                num -= self.up;
-                base += 1;
+        };
+        if self.pattern.is_empty() {
+            let mut ys = out.iter_mut();
+            self.windows(ys.len(), |start, row| {
+                if let Some(y) = ys.next() {
+                    one(y, start, row)
+                }
+            });
+            return;
+        }
+        // Period by period through the tabulated windows.
+        let mut period_start = 0isize;
+        for ys in out.chunks_mut(self.pattern.len()) {
+            for (y, &(offset, row)) in ys.iter_mut().zip(&self.pattern) {
+                one(y, period_start + offset, row);
             }
+            period_start += self.pattern_step;
         }
     }
 }
@@ -271,6 +322,30 @@ mod x86 {
         let s8 = _mm256_add_ps(lo, hi);
         let s4 = _mm_add_ps(_mm256_castps256_ps128(s8), _mm256_extractf128_ps(s8, 1));
         finish(s4) + super::tail(&a[body..], &b[body..])
+    }
+
+    /// [`dot_avx`] for lengths that are a multiple of 16 (no tail loop): the same operations,
+    /// down to the final `+ 0.0` of the empty tail.
+    #[inline]
+    #[target_feature(enable = "avx")]
+    pub unsafe fn dot16_avx(a: &[f32], b: &[f32]) -> f32 {
+        debug_assert!(a.len() == b.len() && a.len() % 16 == 0);
+        let n = a.len().min(b.len()) / 16 * 16;
+        let (pa, pb) = (a.as_ptr(), b.as_ptr());
+        let mut lo = _mm256_setzero_ps();
+        let mut hi = _mm256_setzero_ps();
+        let mut i = 0;
+        while i < n {
+            lo = _mm256_add_ps(lo, _mm256_mul_ps(_mm256_loadu_ps(pa.add(i)), _mm256_loadu_ps(pb.add(i))));
+            hi = _mm256_add_ps(
+                hi,
+                _mm256_mul_ps(_mm256_loadu_ps(pa.add(i + 8)), _mm256_loadu_ps(pb.add(i + 8))),
+            );
+            i += 16;
+        }
+        let s8 = _mm256_add_ps(lo, hi);
+        let s4 = _mm_add_ps(_mm256_castps256_ps128(s8), _mm256_extractf128_ps(s8, 1));
+        finish(s4) + 0.0
     }
 
     /// Lanes 0–3, 4–7, 8–11, 12–15 in four 128-bit accumulators.
@@ -423,6 +498,34 @@ mod tests {
             }
             let naive: f64 = a[..n].iter().zip(&b[..n]).map(|(x, y)| *x as f64 * *y as f64).sum();
             assert!((want as f64 - naive).abs() <= 1e-4 * (1.0 + naive.abs()), "n = {n}: {want} vs {naive}");
+        }
+    }
+
+    /// The tabulated fast path must compute exactly what stepping the phase output by output does.
+    #[test]
+    fn tabulated_windows_give_the_stepped_bits() {
+        let x: Vec<f32> = (0..30_011).map(|i| ((i * 7919 % 2003) as f32 / 1001.0 - 1.0) * 0.8).collect();
+        for (fin, fout, pass) in [
+            (44_100, 10_000, 4_000.0),
+            (48_000, 10_000, 4_000.0),
+            (10_000, 5_000, 2_000.0),
+            (8_000, 10_000, 3_600.0),
+        ] {
+            let r = Resampler::new(fin, fout, pass).unwrap();
+            assert!(!r.pattern.is_empty());
+            let mut got = Vec::new();
+            r.process(&x, &mut got);
+            let mut want = Vec::new();
+            r.windows(got.len(), |start, row| {
+                let window: Vec<f32> = (0..r.taps as isize)
+                    .map(|k| usize::try_from(start + k).ok().and_then(|j| x.get(j)).copied().unwrap_or(0.0))
+                    .collect();
+                want.push(dot_scalar(&window, &r.table[row..row + r.taps]));
+            });
+            assert_eq!(got.len(), want.len());
+            for (j, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert_eq!(g.to_bits(), w.to_bits(), "{fin}→{fout} output {j}");
+            }
         }
     }
 
