@@ -78,6 +78,27 @@ pub struct PitchTracker {
     frames: [Vec<f32>; 2],
     /// Autocorrelation (unnormalised) of the frame being examined, lags 0..=max_lag + 1.
     ac: Vec<f32>,
+    /// The same, normalised by lag 0 and by the window's autocorrelation.
+    r: Vec<f64>,
+    /// Voiced candidates of the frame being examined, before ranking.
+    voiced: Vec<Candidate>,
+}
+
+/// Every frame's candidates in one buffer: frame i's are `all[start[i]..start[i + 1]]`,
+/// the unvoiced one first (one allocation for a whole track instead of one per frame).
+struct Candidates {
+    all: Vec<Candidate>,
+    start: Vec<usize>,
+}
+
+impl Candidates {
+    fn frame(&self, i: usize) -> &[Candidate] {
+        &self.all[self.start[i]..self.start[i + 1]]
+    }
+
+    fn len(&self) -> usize {
+        self.start.len() - 1
+    }
 }
 
 /// A frame after windowing: its unvoiced strength, and whether any voiced path can use it.
@@ -124,6 +145,8 @@ impl PitchTracker {
             fft: RealPairFft::new(n_fft),
             frames: [vec![0.0; win_len], vec![0.0; win_len]],
             ac: vec![0.0; max_lag + 2],
+            r: vec![0.0; max_lag + 2],
+            voiced: Vec::new(),
             settings,
         })
     }
@@ -146,7 +169,8 @@ impl PitchTracker {
         let global_mean = x.iter().map(|&v| v as f64).sum::<f64>() / x.len().max(1) as f64;
         let global_peak =
             x.iter().map(|&v| (v as f64 - global_mean).abs()).fold(0.0, f64::max).max(reference_peak);
-        let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(n_frames);
+        let mut candidates = Candidates { all: Vec::with_capacity(4 * n_frames), start: vec![0] };
+        candidates.start.reserve(n_frames);
         let mut periodicity = Vec::with_capacity(n_frames);
         let mut i = 0;
         while i < n_frames {
@@ -160,38 +184,37 @@ impl PitchTracker {
             if pair.iter().flatten().any(|p| p.needs_ac) {
                 let [fa, fb] = &self.frames;
                 let (na, nb) = (pair[0].is_some_and(|p| p.needs_ac), pair[1].is_some_and(|p| p.needs_ac));
-                for (k, z) in self.fft.input().iter_mut().enumerate() {
-                    let a = if na { fa.get(k).copied().unwrap_or(0.0) } else { 0.0 };
-                    let b = if nb { fb.get(k).copied().unwrap_or(0.0) } else { 0.0 };
-                    *z = Complex::new(a, b);
+                let buf = self.fft.input();
+                let (head, rest) = buf.split_at_mut(fa.len());
+                for (z, (&a, &b)) in head.iter_mut().zip(fa.iter().zip(fb)) {
+                    *z = Complex::new(if na { a } else { 0.0 }, if nb { b } else { 0.0 });
                 }
+                rest.fill(Complex::new(0.0, 0.0));
                 self.fft.forward();
                 self.fft.autocorrelate();
             }
             for (slot, prep) in pair.iter().enumerate() {
                 let Some(prep) = prep else { continue };
                 let unvoiced = Candidate { f0_hz: 0.0, log2_f0: 0.0, strength: prep.unvoiced_strength };
+                candidates.all.push(unvoiced);
                 if prep.needs_ac {
-                    for (lag, v) in self.ac.iter_mut().enumerate() {
-                        let z = self.fft.output()[lag];
+                    for (v, z) in self.ac.iter_mut().zip(self.fft.output()) {
                         *v = if slot == 0 { z.re } else { z.im };
                     }
-                    let (c, p) = self.candidates(unvoiced);
-                    candidates.push(c);
-                    periodicity.push(p);
+                    periodicity.push(self.candidates(&mut candidates.all));
                 } else {
-                    candidates.push(vec![unvoiced]);
                     periodicity.push(0.0);
                 }
+                candidates.start.push(candidates.all.len());
             }
             i += 2;
         }
         let path = self.viterbi(&candidates);
         Ok(path
             .iter()
-            .zip(&candidates)
+            .enumerate()
             .zip(&periodicity)
-            .map(|((&k, c), &p)| PitchFrame { f0_hz: c[k].f0_hz, periodicity: p })
+            .map(|((i, &k), &p)| PitchFrame { f0_hz: candidates.frame(i)[k].f0_hz, periodicity: p })
             .collect())
     }
 
@@ -244,20 +267,23 @@ impl PitchTracker {
         Prepared { unvoiced_strength, needs_ac }
     }
 
-    /// Candidates of the frame whose autocorrelation is in `self.ac`, after the unvoiced one.
-    fn candidates(&self, unvoiced: Candidate) -> (Vec<Candidate>, f64) {
-        let s = &self.settings;
-        let mut out = vec![unvoiced];
+    /// Appends to `out` the voiced candidates of the frame whose autocorrelation is in
+    /// `self.ac`; returns the frame's periodicity.
+    fn candidates(&mut self, out: &mut Vec<Candidate>) -> f64 {
         let r0 = self.ac[0] as f64;
         if r0 <= 0.0 {
-            return (out, 0.0);
+            return 0.0;
         }
         let inv_r0 = 1.0 / r0;
-        let r = |lag: usize| self.ac[lag] as f64 * inv_r0 * self.inv_window_ac[lag];
+        for ((r, &a), &w) in self.r.iter_mut().zip(&self.ac).zip(&self.inv_window_ac) {
+            *r = a as f64 * inv_r0 * w;
+        }
+        let s = &self.settings;
         let mut best_r = 0.0f64;
-        let mut voiced: Vec<Candidate> = Vec::new();
+        let mut voiced = std::mem::take(&mut self.voiced);
+        voiced.clear();
         for lag in self.min_lag.max(1)..self.max_lag {
-            let (a, b, c) = (r(lag - 1), r(lag), r(lag + 1));
+            let (a, b, c) = (self.r[lag - 1], self.r[lag], self.r[lag + 1]);
             if b > 0.5 * s.voicing_threshold && b > a && b >= c {
                 // Parabolic interpolation places the peak; its height comes from sin(x)/x
                 // interpolation, which does not underestimate peaks that fall between lags
@@ -283,8 +309,9 @@ impl PitchTracker {
         }
         voiced.sort_by(|p, q| q.strength.total_cmp(&p.strength));
         voiced.truncate(s.max_candidates.saturating_sub(1).max(1));
-        out.extend(voiced);
-        (out, best_r)
+        out.extend_from_slice(&voiced);
+        self.voiced = voiced;
+        best_r
     }
 
     /// The normalised autocorrelation at a fractional lag, by sin(x)/x interpolation with a
@@ -313,7 +340,7 @@ impl PitchTracker {
     }
 
     /// Highest-scoring path: sum of strengths minus transition costs.
-    fn viterbi(&self, cands: &[Vec<Candidate>]) -> Vec<usize> {
+    fn viterbi(&self, cands: &Candidates) -> Vec<usize> {
         let s = &self.settings;
         let time_correction = 0.01 / s.hop_s;
         let (vu, oj) = (s.voiced_unvoiced_cost * time_correction, s.octave_jump_cost * time_correction);
@@ -321,16 +348,17 @@ impl PitchTracker {
         if n == 0 {
             return Vec::new();
         }
-        let mut score: Vec<f64> = cands[0].iter().map(|c| c.strength).collect();
-        let mut back: Vec<Vec<usize>> = Vec::with_capacity(n);
-        back.push(vec![0; cands[0].len()]);
+        let mut score: Vec<f64> = cands.frame(0).iter().map(|c| c.strength).collect();
+        let mut next: Vec<f64> = Vec::new();
+        // Best predecessor of each candidate, laid out like `cands.all`.
+        let mut back = vec![0usize; cands.all.len()];
         for i in 1..n {
-            let mut next = Vec::with_capacity(cands[i].len());
-            let mut from = Vec::with_capacity(cands[i].len());
-            for c in &cands[i] {
+            let prev = cands.frame(i - 1);
+            next.clear();
+            for (c, from) in cands.frame(i).iter().zip(&mut back[cands.start[i]..cands.start[i + 1]]) {
                 let mut best = f64::NEG_INFINITY;
                 let mut arg = 0;
-                for (k, p) in cands[i - 1].iter().enumerate() {
+                for (k, p) in prev.iter().enumerate() {
                     let cost = match (p.f0_hz > 0.0, c.f0_hz > 0.0) {
                         (false, false) => 0.0,
                         (true, true) => oj * (p.log2_f0 - c.log2_f0).abs(),
@@ -343,16 +371,15 @@ impl PitchTracker {
                     }
                 }
                 next.push(best + c.strength);
-                from.push(arg);
+                *from = arg;
             }
-            score = next;
-            back.push(from);
+            std::mem::swap(&mut score, &mut next);
         }
         let mut path = vec![0usize; n];
         let mut k = score.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).map(|(k, _)| k).unwrap_or(0);
         for i in (0..n).rev() {
             path[i] = k;
-            k = back[i][k];
+            k = back[cands.start[i] + k];
         }
         path
     }
