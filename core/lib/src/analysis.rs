@@ -179,6 +179,7 @@ impl Analyzer {
         let x = &self.x_analysis;
         // (epoch in samples, period in samples, first sample, length) per pulse.
         let mut epochs: Vec<(f64, f64, usize, usize)> = Vec::new();
+        let mut values = Vec::new();
         let mut i = 0;
         while i < frames.len() {
             if frames[i].kind != SegmentKind::Voiced {
@@ -208,10 +209,12 @@ impl Analyzer {
             let t0 = period_at(s0);
             let first_end = (s0 + t0.ceil() as usize).min(s1).max(s0 + 1).min(x.len());
             let teeth = (((s1 - s0) as f64 / t0) as usize).clamp(1, 4);
+            let mut offsets = [0usize; 4];
+            for (k, o) in offsets.iter_mut().enumerate().take(teeth) {
+                *o = (k as f64 * t0).round() as usize;
+            }
             let comb = |j: usize| -> f32 {
-                (0..teeth)
-                    .map(|k| x.get(j + (k as f64 * t0).round() as usize).map_or(0.0, |v| sign * v))
-                    .sum()
+                offsets[..teeth].iter().map(|&o| x.get(j + o).map_or(0.0, |v| sign * v)).sum()
             };
             let mut e = s0;
             let mut best = f32::NEG_INFINITY;
@@ -227,7 +230,7 @@ impl Analyzer {
             let lead = (0.1 * t0).round() as usize;
             loop {
                 let t = period_at(e);
-                let step = next_period(x, e, t);
+                let step = next_period(x, e, t, &mut values);
                 let period = step.unwrap_or(t);
                 let len = period.round().max(1.0) as usize;
                 // The pulse's window opens a tenth of a period before the excitation peak,
@@ -273,7 +276,8 @@ impl Analyzer {
 /// the normalised cross-correlation of `x[e..e+T]` with the next period, searched within
 /// ±10 % of the pitch path's period `t`. Following the waveform's own similarity keeps
 /// the epochs locked through competing peaks and clipped (flat-topped) pulses.
-fn next_period(x: &[f32], e: usize, t: f64) -> Option<f64> {
+/// `values` is scratch space, reused between calls.
+fn next_period(x: &[f32], e: usize, t: f64, values: &mut Vec<f64>) -> Option<f64> {
     let w = t.round() as usize;
     let lo = (0.9 * t).floor() as usize;
     let hi = (1.1 * t).ceil() as usize;
@@ -283,7 +287,7 @@ fn next_period(x: &[f32], e: usize, t: f64) -> Option<f64> {
     let a = &x[e..e + w];
     // Energy of the candidate period, slid along one sample per lag.
     let mut energy = dot(&x[e + lo - 1..e + lo - 1 + w], &x[e + lo - 1..e + lo - 1 + w]) as f64;
-    let mut values = Vec::with_capacity(hi - lo + 3);
+    values.clear();
     for lag in lo - 1..=hi + 1 {
         if lag > lo - 1 {
             let (out, inn) = (x[e + lag - 1] as f64, x[e + lag + w - 1] as f64);
@@ -345,7 +349,12 @@ pub fn validate(samples: &[f32], sample_rate_hz: u32) -> Result<()> {
     if samples.is_empty() {
         return Err(Error::InvalidInput("there are no samples".into()));
     }
-    if let Some(i) = samples.iter().position(|v| !v.is_finite()) {
+    // Chunk by chunk without early exit (vectorises); the position only for a failing chunk.
+    const CHUNK: usize = 256;
+    let bad_chunk = samples.chunks(CHUNK).position(|c| c.iter().fold(false, |bad, v| bad | !v.is_finite()));
+    if let Some(i) = bad_chunk
+        .and_then(|c| samples[c * CHUNK..].iter().position(|v| !v.is_finite()).map(|i| c * CHUNK + i))
+    {
         return Err(Error::InvalidInput(format!(
             "sample {i} (at {:.3} s) is not a finite number",
             i as f64 / sample_rate_hz as f64

@@ -96,18 +96,19 @@ impl MomentAnalyzer {
         let a = clip(a);
         let b = b.map(clip).unwrap_or((0, 0));
         let alpha = self.pre_emphasis;
-        // Pre-emphasised sample k of a pulse, using the sample before the pulse.
-        let emph = |(start, len): (usize, usize), k: usize| -> f32 {
-            if k >= len {
-                return 0.0;
+        // Pre-emphasised samples of a pulse, using the sample before the pulse (the first
+        // sample of the signal stands in for its missing predecessor).
+        let emph = |(start, len): (usize, usize), put: &mut dyn FnMut(usize, f32)| {
+            for k in 0..len {
+                let v = signal[start + k];
+                let prev = if start + k > 0 { signal[start + k - 1] } else { v };
+                put(k, v - alpha * prev);
             }
-            let v = signal[start + k];
-            let prev = if start + k > 0 { signal[start + k - 1] } else { v };
-            v - alpha * prev
         };
-        for (k, z) in self.fft.input().iter_mut().enumerate() {
-            *z = Complex::new(emph(a, k), emph(b, k));
-        }
+        let buf = self.fft.input();
+        buf.fill(Complex::new(0.0, 0.0));
+        emph(a, &mut |k, v| buf[k].re = v);
+        emph(b, &mut |k, v| buf[k].im = v);
         self.fft.forward();
         for k in 0..self.cells.len() {
             let (za, zb) = self.fft.split(k);

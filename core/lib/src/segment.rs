@@ -60,13 +60,26 @@ impl FrameAnalyzer {
                 SILENT_DB
             }
         };
-        let windowed = |centre: usize, k: usize| {
+        // Frame samples, zero outside the signal.
+        let frame = |centre: usize, k: usize| {
             let j = centre as isize - (n / 2) as isize + k as isize;
-            let v = if j >= 0 && (j as usize) < x.len() { x[j as usize] } else { 0.0 };
-            v * self.window[k]
+            if j >= 0 && (j as usize) < x.len() {
+                x[j as usize]
+            } else {
+                0.0
+            }
         };
-        for (k, z) in self.fft.input().iter_mut().enumerate() {
-            *z = Complex::new(windowed(centre_a, k), windowed(centre_b, k));
+        let inside = |centre: usize| centre >= n / 2 && centre - n / 2 + n <= x.len();
+        let buf = self.fft.input();
+        if inside(centre_a) && inside(centre_b) {
+            let (fa, fb) = (&x[centre_a - n / 2..][..n], &x[centre_b - n / 2..][..n]);
+            for (z, ((&a, &b), &w)) in buf.iter_mut().zip(fa.iter().zip(fb).zip(&self.window)) {
+                *z = Complex::new(a * w, b * w);
+            }
+        } else {
+            for (k, z) in buf.iter_mut().enumerate() {
+                *z = Complex::new(frame(centre_a, k) * self.window[k], frame(centre_b, k) * self.window[k]);
+            }
         }
         self.fft.forward();
         let df_khz = self.rate_hz / n as f64 / 1000.0;
