@@ -15,6 +15,8 @@
 // The store checks a document's header only (format, version, name): the pages validate a
 // document through the WASM facade (`Model.from_json`) before saving it.
 
+import { committed, openDatabase, requested } from './idb.ts';
+
 export interface StoredModel {
   id: string;
   name: string;
@@ -43,7 +45,6 @@ interface QuarantineRecord {
 }
 
 const DB_NAME = 'lipsurf';
-const DB_VERSION = 1;
 const MODELS = 'models';
 const QUARANTINE = 'quarantine';
 const CHANNEL = 'lipsurf-models';
@@ -55,50 +56,23 @@ export const MAX_NAME_CHARS = 120;
 
 let opened: Promise<IDBDatabase> | null = null;
 
-function promised<T>(request: IDBRequest<T>): Promise<T> {
-  return new Promise((resolve, reject) => {
-    request.onsuccess = () => resolve(request.result);
-    request.onerror = () => reject(request.error ?? new Error('IndexedDB request failed'));
-  });
-}
-
-function done(tx: IDBTransaction): Promise<void> {
-  return new Promise((resolve, reject) => {
-    tx.oncomplete = () => resolve();
-    tx.onabort = () => reject(tx.error ?? new Error('the save was interrupted; nothing was written'));
-    tx.onerror = () => undefined; // onabort follows and reports
-  });
-}
-
 function db(): Promise<IDBDatabase> {
-  opened ??= new Promise<IDBDatabase>((resolve, reject) => {
-    if (typeof indexedDB === 'undefined') {
-      reject(new Error('this browser offers no IndexedDB, so models cannot be saved'));
-      return;
-    }
-    const request = indexedDB.open(DB_NAME, DB_VERSION);
-    request.onupgradeneeded = () => {
-      const d = request.result;
-      if (!d.objectStoreNames.contains(MODELS)) d.createObjectStore(MODELS, { keyPath: 'id' });
-      if (!d.objectStoreNames.contains(QUARANTINE)) d.createObjectStore(QUARANTINE, { keyPath: 'id' });
+  opened ??= openDatabase(DB_NAME, [MODELS, QUARANTINE]).then((d) => {
+    // Another tab upgrading the schema: let it, and reopen on next use.
+    d.onversionchange = () => {
+      d.close();
+      opened = null;
     };
-    request.onsuccess = () => {
-      const d = request.result;
-      // Another tab upgrading the schema: let it, and reopen on next use.
-      d.onversionchange = () => {
-        d.close();
-        opened = null;
-      };
-      resolve(d);
-    };
-    request.onerror = () => reject(request.error ?? new Error('IndexedDB could not be opened'));
-    request.onblocked = () => reject(new Error('IndexedDB is blocked by another tab of this app'));
+    return d;
   });
   opened.catch(() => {
     opened = null;
   });
   return opened;
 }
+
+const promised = requested;
+const done = (tx: IDBTransaction) => committed(tx, 'the save');
 
 async function sha256Hex(text: string): Promise<string> {
   const digest = await crypto.subtle.digest('SHA-256', new TextEncoder().encode(text));

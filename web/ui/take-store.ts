@@ -2,6 +2,8 @@
 // IndexedDB (a database of their own, so the model store's schema never has to change for
 // them). One take is one record written in one transaction.
 
+import { committed, openDatabase, requested } from './idb.ts';
+
 interface TakeRecord {
   id: string;
   name: string;
@@ -17,25 +19,11 @@ const KEEP_TAKES = 8;
 let opened: Promise<IDBDatabase> | null = null;
 
 function db(): Promise<IDBDatabase> {
-  opened ??= new Promise<IDBDatabase>((resolve, reject) => {
-    const request = indexedDB.open(DB_NAME, 1);
-    request.onupgradeneeded = () => {
-      request.result.createObjectStore(STORE, { keyPath: 'id' });
-    };
-    request.onsuccess = () => resolve(request.result);
-    request.onerror = () => reject(request.error ?? new Error('IndexedDB could not be opened'));
-  });
+  opened ??= openDatabase(DB_NAME, [STORE]);
   opened.catch(() => {
     opened = null;
   });
   return opened;
-}
-
-function finished(tx: IDBTransaction): Promise<void> {
-  return new Promise((resolve, reject) => {
-    tx.oncomplete = () => resolve();
-    tx.onabort = () => reject(tx.error ?? new Error('the take was not saved'));
-  });
 }
 
 /** Saves WAV bytes as a take and returns its id. The oldest takes beyond the last few are removed. */
@@ -50,7 +38,7 @@ export async function saveTake(wav: ArrayBuffer, name: string): Promise<string> 
     const takes = (all.result as TakeRecord[]).sort((a, b) => b.savedAt_ms - a.savedAt_ms);
     for (const old of takes.slice(KEEP_TAKES)) store.delete(old.id);
   };
-  await finished(tx);
+  await committed(tx, 'saving the take');
   return record.id;
 }
 
@@ -58,11 +46,7 @@ export async function saveTake(wav: ArrayBuffer, name: string): Promise<string> 
 export async function loadTake(id: string): Promise<File | null> {
   const d = await db();
   const tx = d.transaction(STORE, 'readonly');
-  const request = tx.objectStore(STORE).get(id);
-  const record = await new Promise<TakeRecord | undefined>((resolve, reject) => {
-    request.onsuccess = () => resolve(request.result as TakeRecord | undefined);
-    request.onerror = () => reject(request.error ?? new Error('the take could not be read'));
-  });
+  const record = (await requested(tx.objectStore(STORE).get(id))) as TakeRecord | undefined;
   if (!record || !(record.wav instanceof ArrayBuffer)) return null;
   const fileName = /\.wav$/i.test(record.name) ? record.name : `${record.name}.wav`;
   return new File([record.wav], fileName, { type: 'audio/wav', lastModified: record.savedAt_ms });

@@ -17,6 +17,7 @@ import init, {
 } from '../pkg/lipsurf_wasm.js';
 import type { CaptureBlock, CaptureStats } from '../shared/capture-ring.ts';
 import type { ModelViewColumns } from '../shared/protocol.ts';
+import { modelViewColumns } from './model-view-columns.ts';
 import {
   LIVE_FIELDS,
   voiceTransferables,
@@ -256,21 +257,7 @@ function modelViewOf(json: string | null, nx: number, ny: number): ModelViewColu
     modelView?.view.free();
     modelView = { json, view };
   }
-  const v = modelView.view;
-  return {
-    name: v.name,
-    soundIds: v.sound_ids(),
-    soundCenters: v.sound_centers(),
-    soundSpreads: v.sound_spreads(),
-    soundValues: v.sound_values(),
-    clusterPoints: v.cluster_points(),
-    clusterPointSounds: v.cluster_point_sounds(),
-    vertices: v.vertices(),
-    vertexIsData: v.vertex_is_data(),
-    triangles: v.triangles(),
-    rect: v.rect(),
-    grid: { nx, ny, planes: v.grid(nx, ny) },
-  };
+  return modelViewColumns(modelView.view, nx, ny);
 }
 
 async function handle(m: ToVoiceWorker): Promise<void> {

@@ -11,7 +11,7 @@ import { listModels, onModelsChanged, type StoredModel } from '../model-store.ts
 import { saveTake } from '../take-store.ts';
 import { MIC_MESSAGES, MicError, Microphone } from '../voice/mic.ts';
 import { VoiceClient } from '../voice/client.ts';
-import { TailOverlay } from '../voice/plane.ts';
+import { showLevel, TailOverlay } from '../voice/plane.ts';
 import { floatWav } from '../voice/wav.ts';
 import { mountMomentPlane } from '../views/mount.ts';
 import { PARAMS, TRACK_COLOR } from '../views/colors.ts';
@@ -175,17 +175,11 @@ async function toggleRecord(): Promise<void> {
 }
 
 voice.onLive = (m) => {
-  const level = Number.isFinite(m.levelDbfs) ? Math.max(-60, Math.min(0, m.levelDbfs)) : -60;
-  ($('level') as HTMLMeterElement).value = level;
-  $('level-text').textContent = `${level.toFixed(0)} dBFS${m.voiced ? `, voiced ${m.f0_hz.toFixed(0)} Hz` : ''}`;
+  showLevel(m.levelDbfs, m.voiced, m.f0_hz);
   streamTime_s = m.stream_s;
+  tail.pushRows(m.rows, m.count);
   for (let i = 0; i < m.count; i++) {
     const r = i * LIVE_FIELDS;
-    tail.push({
-      mean_khz: m.rows[r + LIVE_ROW.adaptedMean_khz]!,
-      variance_khz2: m.rows[r + LIVE_ROW.adaptedVariance_khz2]!,
-      t_s: m.rows[r + LIVE_ROW.t_s]!,
-    });
     undrawn.push(m.enteredAt_s[i]!);
     history.push({
       t_s: m.rows[r + LIVE_ROW.t_s]!,

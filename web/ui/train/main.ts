@@ -6,7 +6,7 @@
 import { MouthCanvas } from '../lipsurf.ts';
 import { MIC_MESSAGES, MicError, Microphone } from '../voice/mic.ts';
 import { VoiceClient } from '../voice/client.ts';
-import { SOUND_IDS, TailOverlay, takesView, robustStats, type PlanePoints } from '../voice/plane.ts';
+import { SOUND_IDS, TailOverlay, robustStats, showLevel, takesView, type PlanePoints } from '../voice/plane.ts';
 import { floatWav } from '../voice/wav.ts';
 import { mountHeatMap, mountMomentPlane } from '../views/mount.ts';
 import { PARAMS, SOUND_WORDS, TRACK_COLOR, soundColor } from '../views/colors.ts';
@@ -356,10 +356,7 @@ async function toggleRecording(p: Prompt): Promise<void> {
 // --- live messages -------------------------------------------------------------------------
 
 voice.onLive = (m) => {
-  const meter = $('level') as HTMLMeterElement;
-  const level = Number.isFinite(m.levelDbfs) ? Math.max(-60, Math.min(0, m.levelDbfs)) : -60;
-  meter.value = level;
-  $('level-text').textContent = `${level.toFixed(0)} dBFS${m.voiced ? `, voiced ${m.f0_hz.toFixed(0)} Hz` : ''}`;
+  showLevel(m.levelDbfs, m.voiced, m.f0_hz);
   streamTime_s = m.stream_s;
   if (liveTake && m.takeCount > 0) {
     for (let i = 0; i < m.takeCount; i++) {
@@ -368,16 +365,7 @@ voice.onLive = (m) => {
     }
     showTakesPlane();
   }
-  if (built) {
-    for (let i = 0; i < m.count; i++) {
-      const r = i * LIVE_FIELDS;
-      tail.push({
-        mean_khz: m.rows[r + LIVE_ROW.adaptedMean_khz]!,
-        variance_khz2: m.rows[r + LIVE_ROW.adaptedVariance_khz2]!,
-        t_s: m.rows[r + LIVE_ROW.t_s]!,
-      });
-    }
-  }
+  if (built) tail.pushRows(m.rows, m.count);
   lastMouth = m.mouth;
 };
 

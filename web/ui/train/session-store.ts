@@ -1,6 +1,8 @@
 // The Train page's session: every take's samples in IndexedDB, so a reload (or a browser
 // restarted between takes) keeps the session. One take is one record in one transaction.
 
+import { committed, openDatabase } from '../idb.ts';
+
 export interface SessionTake {
   id: string;
   sound: string;
@@ -16,30 +18,17 @@ const STORE = 'takes';
 let opened: Promise<IDBDatabase> | null = null;
 
 function db(): Promise<IDBDatabase> {
-  opened ??= new Promise<IDBDatabase>((resolve, reject) => {
-    const request = indexedDB.open(DB_NAME, 1);
-    request.onupgradeneeded = () => {
-      request.result.createObjectStore(STORE, { keyPath: 'id' });
-    };
-    request.onsuccess = () => resolve(request.result);
-    request.onerror = () => reject(request.error ?? new Error('IndexedDB could not be opened'));
-  });
+  opened ??= openDatabase(DB_NAME, [STORE]);
   opened.catch(() => {
     opened = null;
   });
   return opened;
 }
 
-function run(mode: IDBTransactionMode, work: (store: IDBObjectStore) => void): Promise<void> {
-  return db().then(
-    (d) =>
-      new Promise<void>((resolve, reject) => {
-        const tx = d.transaction(STORE, mode);
-        work(tx.objectStore(STORE));
-        tx.oncomplete = () => resolve();
-        tx.onabort = () => reject(tx.error ?? new Error('the session could not be saved'));
-      }),
-  );
+async function run(mode: IDBTransactionMode, work: (store: IDBObjectStore) => void): Promise<void> {
+  const tx = (await db()).transaction(STORE, mode);
+  work(tx.objectStore(STORE));
+  await committed(tx, 'saving the session');
 }
 
 export function putTake(take: SessionTake): Promise<void> {

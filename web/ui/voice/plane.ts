@@ -3,6 +3,7 @@
 // a transparent canvas stacked over the plane with the plane's own axes.
 
 import type { ModelViewColumns } from '../../shared/protocol.ts';
+import { LIVE_FIELDS, LIVE_ROW } from '../../shared/voice-protocol.ts';
 import type { MomentPlanePlan } from '../views/momentPlane.ts';
 
 /** The sounds in the paper's order. */
@@ -105,6 +106,18 @@ export class TailOverlay {
     this.points.push(p);
   }
 
+  /** Adds `count` live pulse rows (voice-protocol layout) at the positions the model reads them. */
+  pushRows(rows: Float64Array, count: number): void {
+    for (let i = 0; i < count; i++) {
+      const r = i * LIVE_FIELDS;
+      this.points.push({
+        mean_khz: rows[r + LIVE_ROW.adaptedMean_khz]!,
+        variance_khz2: rows[r + LIVE_ROW.adaptedVariance_khz2]!,
+        t_s: rows[r + LIVE_ROW.t_s]!,
+      });
+    }
+  }
+
   clear(): void {
     this.points.length = 0;
   }
@@ -172,4 +185,13 @@ export class TailOverlay {
     }
     ctx.restore();
   }
+}
+
+/** Shows a live message's level on the page's meter (#level) and its text (#level-text). */
+export function showLevel(levelDbfs: number, voiced: boolean, f0_hz: number): void {
+  const level = Number.isFinite(levelDbfs) ? Math.max(-60, Math.min(0, levelDbfs)) : -60;
+  const meter = document.getElementById('level') as HTMLMeterElement | null;
+  if (meter) meter.value = level;
+  const text = document.getElementById('level-text');
+  if (text) text.textContent = `${level.toFixed(0)} dBFS${voiced ? `, voiced ${f0_hz.toFixed(0)} Hz` : ''}`;
 }
