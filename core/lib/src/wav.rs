@@ -195,7 +195,7 @@ fn parse_format(body: &[u8]) -> Result<Format> {
     };
     if width == 0 || bits > 8 * width {
         return Err(Error::Wav(format!(
-            "the header declares {bits}-bit samples in {block_align}-byte frames of {channels} channels"
+            "the header declares {bits}-bit samples in {block_align}-byte frames of {channels} channel(s)"
         )));
     }
     Ok(Format { encoding, channels, sample_rate_hz, width })
