@@ -75,8 +75,10 @@ test('no request leaves the origin across the whole flow, and the WASM is fetche
   await dropFile(page, fixture('voices/en+f2/aa_word-a.wav'));
   await settled(page);
   await page.getByRole('button', { name: 'Play' }).click();
-  await page.waitForTimeout(300);
-  await page.getByRole('button', { name: 'Pause' }).click();
+  await page.waitForTimeout(200);
+  // The clip lasts half a second: it may have ended already.
+  const pause = page.getByRole('button', { name: 'Pause' });
+  if (await pause.isEnabled()) await pause.click();
   await page.getByRole('img', { name: 'Timeline' }).click();
   await page.getByLabel('Frames per second').selectOption('24');
   await page.getByLabel('Model file').setInputFiles({

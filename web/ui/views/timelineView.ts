@@ -139,8 +139,14 @@ export function decimateCurve(
       lo = hi = v;
       loAt = hiAt = i;
     } else {
-      if (v < lo) [lo, loAt] = [v, i];
-      if (v > hi) [hi, hiAt] = [v, i];
+      if (v < lo) {
+        lo = v;
+        loAt = i;
+      }
+      if (v > hi) {
+        hi = v;
+        hiAt = i;
+      }
     }
   }
   flush();
