@@ -18,8 +18,8 @@
 //!    surfaces are flat at the sound's table values, so a take that lands anywhere in its
 //!    cluster reads as that sound. With fewer points (12, or one per 8 pulses) the flat
 //!    part shrinks towards the centre and more of the cluster is a slope towards a
-//!    neighbour (measured in tests/accuracy_espeak.rs: trained-voice accuracy rose from
-//!    80.8 % to the figure printed there when this went from 12 to 24).
+//!    neighbour (tests/accuracy_espeak.rs, trained on one take set per voice: 80.8 % of the
+//!    other takes classified right with 12 points, 83.8 % with 24; mouth error 0.111 → 0.094).
 //! 5. A report per sound (pulses used, spread, overlap with the others) and plain-language
 //!    warnings are returned with the model.
 
