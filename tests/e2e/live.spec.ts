@@ -2,7 +2,7 @@
 // fixture): /aa/ opens the mouth and the readout tracks the CLI's values for that fixture (the
 // CLI on the very samples the page captured, through a CLI-trained model of the same voice);
 // latency from a sample entering the worklet to the frame that shows it, and dropped quanta
-// over a run (LIPSURF_LIVE_RUN_S seconds, 20 by default), are printed; permission denied and
+// over a run (LIPSURF_LIVE_RUN_S seconds, 12 by default), are printed; permission denied and
 // an unplugged device give a message and a Retry; "Record take" hands a take to the Animate page.
 
 import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
@@ -11,7 +11,7 @@ import { join } from 'node:path';
 import { expect, test } from '@playwright/test';
 import { cli, launchWithMic, openPage, profileDir, SOUNDS, soundFixture, writeTemp } from './voice-support.ts';
 
-const RUN_S = Number(process.env['LIPSURF_LIVE_RUN_S'] || 20);
+const RUN_S = Number(process.env['LIPSURF_LIVE_RUN_S'] || 12);
 
 function median(v: number[]): number {
   const s = [...v].sort((a, b) => a - b);

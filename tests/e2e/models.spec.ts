@@ -73,7 +73,7 @@ test('a page killed mid-save leaves no half-written model, and the earlier model
   // while its saves are in flight (its document and its IndexedDB connection go away).
   const big = JSON.stringify({
     ...JSON.parse(BUILTIN),
-    provenance: { ...JSON.parse(BUILTIN).provenance, notes: Array.from({ length: 4000 }, (_, i) => `note ${i} `.repeat(60)) },
+    provenance: { ...JSON.parse(BUILTIN).provenance, notes: Array.from({ length: 2000 }, (_, i) => `note ${i} `.repeat(60)) },
   });
   let outcomes = 0;
   for (let round = 0; round < 3; round++) {

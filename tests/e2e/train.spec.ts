@@ -37,7 +37,11 @@ test('eight sounds recorded from the microphone become a saved model equal to th
       else {
         // All eight in: the model is built by itself; heat maps and the test mouth are shown.
         await expect(app).toHaveAttribute('data-build', 'done', { timeout: 20_000 });
-        console.log(`model building time in the browser: ${await app.getAttribute('data-build-ms')} ms (8 takes)`);
+        const times = (await page.evaluate(() => window.__lipsurfTrain!.rebuildMs(9))).sort((x, y) => x - y);
+        console.log(
+          `model building time in the browser (8 takes, WASM in the voice worker): first ${await app.getAttribute('data-build-ms')} ms, ` +
+            `then best ${times[0]!.toFixed(1)} ms, median ${times[4]!.toFixed(1)} ms of 9 (load ${(await import('node:os')).loadavg()[0]!.toFixed(1)})`,
+        );
         await expect(page.getByRole('img', { name: 'Jaw surface' })).toBeVisible();
         await expect(page.getByRole('img', { name: 'Test mouth' })).toBeVisible();
         await expect(page.locator('#warnings li')).toHaveCount(await page.locator('#warnings li').count());

@@ -516,6 +516,8 @@ declare global {
       takeWavs(): { sound: string; source: string; wavBase64: string }[];
       modelJson(): string | null;
       buildMs(): number | null;
+      /** Builds the model `n` more times from the same takes; each build's time (the model shown stays). */
+      rebuildMs(n: number): Promise<number[]>;
     };
   }
 }
@@ -536,6 +538,11 @@ window.__lipsurfTrain = {
     })),
   modelJson: () => built?.json ?? null,
   buildMs: () => built?.build_ms ?? null,
+  rebuildMs: async (n) => {
+    const out: number[] = [];
+    for (let i = 0; i < n; i++) out.push((await voice.request({ type: 'train', name: 'timing' }, 'trained')).build_ms);
+    return out;
+  },
 };
 
 async function start(): Promise<void> {
