@@ -105,12 +105,35 @@ test('live /aa/: the mouth opens, tracks the CLI, and the latency and dropped qu
   }
 });
 
-test('an unplugged microphone: a message and a Retry that works', async ({ baseURL }) => {
+test('the microphone is asked for only on a click, its tracks stop on leaving; unplugged: a message and a Retry', async ({ baseURL }) => {
   const profile = profileDir();
   const context = await launchWithMic(profile.dir, baseURL!, soundFixture('aa'));
   try {
+    await context.addInitScript(() => {
+      const w = window as unknown as { __asks: number };
+      w.__asks = 0;
+      const real = navigator.mediaDevices.getUserMedia.bind(navigator.mediaDevices);
+      navigator.mediaDevices.getUserMedia = (c) => {
+        w.__asks++;
+        return real(c);
+      };
+    });
     const page = await openPage(context, '/live.html');
     const app = page.locator('#app');
+    const asks = () => page.evaluate(() => (window as unknown as { __asks: number }).__asks);
+    await page.waitForTimeout(300);
+    expect(await asks()).toBe(0);
+    await page.getByRole('button', { name: 'Start microphone' }).click();
+    await expect(app).toHaveAttribute('data-mic', 'on');
+    expect(await asks()).toBe(1);
+    await page.getByRole('button', { name: 'Stop microphone' }).click();
+    await expect.poll(() => page.evaluate(() => window.__lipsurfLive!.trackStates())).toEqual(['ended']);
+    await page.getByRole('button', { name: 'Start microphone' }).click();
+    await expect(app).toHaveAttribute('data-mic', 'on');
+    await page.evaluate(() => window.dispatchEvent(new PageTransitionEvent('pagehide')));
+    await expect.poll(() => page.evaluate(() => window.__lipsurfLive!.trackStates())).toEqual(['ended']);
+    await page.reload();
+    await expect(app).toHaveAttribute('data-state', 'idle', { timeout: 20_000 });
     await page.getByRole('button', { name: 'Start microphone' }).click();
     await expect(app).toHaveAttribute('data-mic', 'on');
     await page.evaluate(() => window.__lipsurfLive!.unplug());

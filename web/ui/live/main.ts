@@ -37,6 +37,7 @@ const voice = new VoiceClient();
 const plane = mountMomentPlane($('moment-plane') as HTMLCanvasElement);
 const tail = new TailOverlay($('moment-tail') as HTMLCanvasElement, TRACK_COLOR.point);
 let mic: Microphone | null = null;
+let lastStream: MediaStream | null = null;
 let mouth: MouthCanvas | null = null;
 let saved: StoredModel[] = [];
 let lastMouth: [number, number, number, number] = [0, 0, 0, 0];
@@ -124,6 +125,7 @@ async function start(): Promise<void> {
       'ok',
     );
     mic = opened;
+    lastStream = opened.stream;
     undrawn.length = 0;
     latencies_ms.length = 0;
     history.length = 0;
@@ -233,6 +235,8 @@ declare global {
       history(): { t_s: number; raw: number[]; smoothed: number[] }[];
       /** Fires the track's 'ended' event, as an unplugged device does. */
       unplug(): void;
+      /** readyState of every track of the stream opened last ('ended' once stopped). */
+      trackStates(): string[];
     };
   }
 }
@@ -243,6 +247,7 @@ window.__lipsurfLive = {
   dropped: () => ({ ...dropped }),
   history: () => history.map((h) => ({ ...h })),
   unplug: () => mic?.stream.getAudioTracks().forEach((t) => t.dispatchEvent(new Event('ended'))),
+  trackStates: () => lastStream?.getTracks().map((t) => t.readyState) ?? [],
 };
 
 async function main(): Promise<void> {
