@@ -51,6 +51,13 @@ test('eight sounds recorded from the microphone become a saved model equal to th
         await page.getByLabel('Model name').fill('Test voice');
         await page.getByRole('button', { name: 'Save model' }).click();
         await expect(app).toHaveAttribute('data-save', 'done');
+        // Table 1 edits: the mouth preview shows the new pose and the surfaces are rebuilt.
+        await page.getByLabel('jaw of aa', { exact: true }).fill('0.3');
+        await page.getByLabel('jaw of aa', { exact: true }).press('Enter');
+        await page.getByLabel('flare of aa', { exact: true }).focus();
+        await expect(page.locator('#build-status')).toContainText('Changed the mouth of aa');
+        await expect(page.locator('#readout')).toContainText('jaw 0.30');
+        expect(JSON.parse((await page.evaluate(() => window.__lipsurfTrain!.modelJson()))!).parameters.aa.jaw).toBeCloseTo(0.3, 5);
         await page.reload();
         await expect(app).toHaveAttribute('data-state', 'idle', { timeout: 20_000 });
         await expect(page.getByRole('list', { name: 'Saved models' }).getByText('Test voice', { exact: true })).toBeVisible();
