@@ -145,6 +145,16 @@ function rasterTrack(
 ): void {
   const { width, height } = ctx.canvas;
   const t = ctx.getTransform();
+  const key = `${width}x${height} ${t.a} ${t.d} ${t.e} ${t.f} ${line} ${dot} ${radius} ${runStarts.length}`;
+  if (
+    lastRaster &&
+    lastRaster.key === key &&
+    samePoints(lastRaster.points, points) &&
+    lastRaster.runStarts.every((r, i) => r === runStarts[i])
+  ) {
+    blit(ctx, lastRaster.layer);
+    return;
+  }
   const image = new ImageData(Math.max(1, width), Math.max(1, height));
   const px = image.data;
   const put = (x: number, y: number, c: readonly number[]) => {
@@ -190,6 +200,24 @@ function rasterTrack(
   layer.width = image.width;
   layer.height = image.height;
   layer.getContext('2d')?.putImageData(image, 0, 0);
+  lastRaster = { key, points: points.slice(), runStarts: [...runStarts], layer };
+  blit(ctx, layer);
+}
+
+/**
+ * The last rasterised track: the four heat maps draw the same track at the same size, so
+ * three of them reuse the first one's pixels.
+ */
+let lastRaster: { key: string; points: Float32Array; runStarts: number[]; layer: HTMLCanvasElement } | null = null;
+
+function samePoints(a: Float32Array, b: Float32Array): boolean {
+  if (a.length !== b.length) return false;
+  for (let i = 0; i < a.length; i++) if (a[i] !== b[i] && !(Number.isNaN(a[i]) && Number.isNaN(b[i]))) return false;
+  return true;
+}
+
+/** Draws `layer` at device pixels over `ctx`, inside its clip. */
+function blit(ctx: Ctx, layer: HTMLCanvasElement): void {
   ctx.save();
   ctx.setTransform(1, 0, 0, 1, 0, 0);
   ctx.drawImage(layer, 0, 0);
