@@ -350,18 +350,30 @@ pub fn validate(samples: &[f32], sample_rate_hz: u32) -> Result<()> {
         return Err(Error::InvalidInput("there are no samples".into()));
     }
     // Chunk by chunk without early exit (vectorises); the position only for a failing chunk.
+    // Beyond non-finite samples, finite ones near f32::MAX are refused too (found by
+    // fuzzing: they overflow frame energies to inf and spectral centroids to NaN).
     const CHUNK: usize = 256;
-    let bad_chunk = samples.chunks(CHUNK).position(|c| c.iter().fold(false, |bad, v| bad | !v.is_finite()));
-    if let Some(i) = bad_chunk
-        .and_then(|c| samples[c * CHUNK..].iter().position(|v| !v.is_finite()).map(|i| c * CHUNK + i))
+    let unusable = |v: &f32| !(v.abs() <= MAX_ABS_SAMPLE);
+    let bad_chunk = samples.chunks(CHUNK).position(|c| c.iter().fold(false, |bad, v| bad | unusable(v)));
+    if let Some(i) =
+        bad_chunk.and_then(|c| samples[c * CHUNK..].iter().position(unusable).map(|i| c * CHUNK + i))
     {
-        return Err(Error::InvalidInput(format!(
-            "sample {i} (at {:.3} s) is not a finite number",
-            i as f64 / sample_rate_hz as f64
-        )));
+        let at_s = i as f64 / sample_rate_hz as f64;
+        return Err(Error::InvalidInput(if samples[i].is_finite() {
+            format!(
+                "sample {i} (at {at_s:.3} s) is {}, far outside the ±1 range of audio (limit ±{MAX_ABS_SAMPLE})",
+                samples[i]
+            )
+        } else {
+            format!("sample {i} (at {at_s:.3} s) is not a finite number")
+        }));
     }
     Ok(())
 }
+
+/// Largest sample magnitude analysed: 60 dB above full scale. Audio lies within about ±1;
+/// far beyond it is a wrong format or gain, not a voice.
+pub const MAX_ABS_SAMPLE: f32 = 1000.0;
 
 /// One-shot convenience wrapper around [`Analyzer`].
 pub fn analyze(samples: &[f32], sample_rate_hz: u32, settings: &AnalysisSettings) -> Result<Analysis> {
