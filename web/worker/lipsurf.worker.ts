@@ -25,7 +25,6 @@ import {
   type FromWorker,
   type InitMessage,
   type ModelJson,
-  type ModelViewColumns,
   type ModelViewRequest,
   type PcmAudio,
   type SampleSource,
@@ -33,6 +32,7 @@ import {
   type TimelineSettingsPatch,
   type ToWorker,
 } from '../shared/protocol.ts';
+import { modelViewColumns } from './model-view-columns.ts';
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -271,20 +271,8 @@ function answerModelView(request: ModelViewRequest): void {
     modelView = { json: request.modelJson, view };
   }
   const v = modelView.view;
-  const viewColumns: ModelViewColumns = {
-    name: v.name,
-    soundIds: v.sound_ids(),
-    soundCenters: v.sound_centers(),
-    soundSpreads: v.sound_spreads(),
-    soundValues: v.sound_values(),
-    clusterPoints: v.cluster_points(),
-    clusterPointSounds: v.cluster_point_sounds(),
-    vertices: v.vertices(),
-    vertexIsData: v.vertex_is_data(),
-    triangles: v.triangles(),
-    rect: v.rect(),
-    grid: { nx: request.gridNx, ny: request.gridNy, planes: v.grid(request.gridNx, request.gridNy) },
-  };
+  const viewColumns = modelViewColumns(v, request.gridNx, request.gridNy);
+
   let track = null;
   if (request.trackOfLoaded && file) {
     const r = currentResult(file);
