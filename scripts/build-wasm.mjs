@@ -1,6 +1,7 @@
 #!/usr/bin/env node
 // Builds the WASM facade (core/wasm) for the browser into web/pkg/:
-//   cargo (release, wasm32, simd128) → wasm-bindgen --target web → wasm-opt (binaryen from npm).
+//   cargo (profile wasm-release: release optimised for size, wasm32, simd128) → wasm-bindgen
+//   --target web → wasm-opt (binaryen from npm).
 // cargo decides itself whether Rust sources changed; the bindgen and wasm-opt steps are skipped
 // when the cargo output, the tool versions and the flags are the same as for the last build.
 // Prints the raw and gzipped size of the final module.
@@ -15,7 +16,9 @@ import { withCargoBinOnPath } from './setup.mjs';
 
 const root = fileURLToPath(new URL('..', import.meta.url));
 const targetDir = process.env.CARGO_TARGET_DIR ?? join(root, 'target');
-const cargoWasm = join(targetDir, 'wasm32-unknown-unknown', 'release', 'lipsurf_wasm.wasm');
+// The root Cargo.toml's [profile.wasm-release]: the first visit downloads and compiles the module.
+const PROFILE = 'wasm-release';
+const cargoWasm = join(targetDir, 'wasm32-unknown-unknown', PROFILE, 'lipsurf_wasm.wasm');
 const outDir = join(root, 'web', 'pkg');
 const outName = 'lipsurf_wasm';
 const finalWasm = join(outDir, `${outName}_bg.wasm`);
@@ -72,8 +75,8 @@ function main() {
   if (!existsSync(wasmOpt)) {
     throw new Error('node_modules/binaryen is missing: run `node scripts/setup.mjs` (or `npm install`) first');
   }
-  console.log('build-wasm: cargo build --release --target wasm32-unknown-unknown -p lipsurf-wasm');
-  run('cargo', ['build', '--release', '--target', 'wasm32-unknown-unknown', '-p', 'lipsurf-wasm']);
+  console.log(`build-wasm: cargo build --profile ${PROFILE} --target wasm32-unknown-unknown -p lipsurf-wasm`);
+  run('cargo', ['build', '--profile', PROFILE, '--target', 'wasm32-unknown-unknown', '-p', 'lipsurf-wasm']);
 
   const bindgenVersion = output('wasm-bindgen', ['--version']);
   const optVersion = output(process.execPath, [wasmOpt, '--version']);
