@@ -56,7 +56,10 @@ test('live /aa/: the mouth opens, tracks the CLI, and the latency and dropped qu
         `max ${Math.max(...latencies).toFixed(1)} ms over ${latencies.length} pulses; display frame ${frame.toFixed(1)} ms ` +
         `(headless Chromium, fake capture device, shared busy cores)`,
     );
-    console.log(`dropped quanta: ${dropped.dropped} of ${dropped.quanta} in a ${RUN_S} s run`);
+    console.log(
+      `dropped quanta: ${dropped.dropped} of ${dropped.quanta} in a ${RUN_S} s run ` +
+        `(${dropped.skipped} missed by the audio thread, ${dropped.overwritten} overwritten before the worker read them)`,
+    );
     expect(latencies.length).toBeGreaterThan(50);
     await expect(page.getByTestId('latency')).toContainText('median');
 

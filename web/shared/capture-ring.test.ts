@@ -58,10 +58,12 @@ describe('CaptureRing', () => {
     for (let q = 0; q < 14; q++) ring.process(quantum(q * QUANTUM_FRAMES), q * QUANTUM_FRAMES, 0);
     // 4 in flight, 8 in the ring: 14 - 12 overwritten.
     assert.equal(ring.counters.droppedQuanta, 2);
+    assert.equal(ring.counters.overwrittenQuanta, 2);
     for (const g of r.got.slice()) ring.giveBack(g.buffer);
     assert.equal(r.got[4]!.startFrame, 6 * QUANTUM_FRAMES, 'the oldest held quanta were the ones lost');
     ring.process(quantum(0), 20 * QUANTUM_FRAMES, 0);
     assert.equal(ring.counters.droppedQuanta, 2 + 6, 'a jump of the frame counter is counted');
+    assert.equal(ring.counters.skippedQuanta, 6);
     ring.giveBack(new Float32Array(3));
     assert.equal(ring.freeBuffers <= options.poolBlocks, true, 'a foreign buffer is not taken into the pool');
   });

@@ -29,8 +29,12 @@ export interface CaptureStats {
   type: 'stats';
   /** Quanta processed. */
   quanta: number;
-  /** Quanta lost: overwritten in the ring before the reader took them, or skipped by the audio thread. */
+  /** Quanta lost: overwritten + skipped. */
   droppedQuanta: number;
+  /** Quanta overwritten in the ring before the reader took them (the reader fell behind). */
+  overwrittenQuanta: number;
+  /** Quanta the audio thread never delivered (a gap in its frame counter: it missed its deadline). */
+  skippedQuanta: number;
   /** Blocks handed to the reader. */
   blocksSent: number;
 }
@@ -67,7 +71,14 @@ export class CaptureRing {
   /** One reusable message per pool slot's use. */
   private readonly block: CaptureBlock;
   private readonly transfer: ArrayBuffer[] = [new ArrayBuffer(0)];
-  private readonly stats: CaptureStats = { type: 'stats', quanta: 0, droppedQuanta: 0, blocksSent: 0 };
+  private readonly stats: CaptureStats = {
+    type: 'stats',
+    quanta: 0,
+    droppedQuanta: 0,
+    overwrittenQuanta: 0,
+    skippedQuanta: 0,
+    blocksSent: 0,
+  };
   /** Frames written into the ring, and frames handed to the reader (or dropped). */
   private written = 0;
   private sent = 0;
@@ -108,7 +119,9 @@ export class CaptureRing {
     const stats = this.stats;
     stats.quanta++;
     if (this.lastFrame >= 0 && frame > this.lastFrame + QUANTUM_FRAMES) {
-      stats.droppedQuanta += Math.round((frame - this.lastFrame - QUANTUM_FRAMES) / QUANTUM_FRAMES);
+      const skipped = Math.round((frame - this.lastFrame - QUANTUM_FRAMES) / QUANTUM_FRAMES);
+      stats.skippedQuanta += skipped;
+      stats.droppedQuanta += skipped;
     }
     this.lastFrame = frame;
     this.enteredAt_s = time_s;
@@ -135,6 +148,7 @@ export class CaptureRing {
     // Reader too slow: the oldest unsent quanta have just been overwritten.
     if (this.written - this.sent > this.ringFrames) {
       const lost = this.written - this.sent - this.ringFrames;
+      stats.overwrittenQuanta += lost / QUANTUM_FRAMES;
       stats.droppedQuanta += lost / QUANTUM_FRAMES;
       this.sent += lost;
     }

@@ -114,7 +114,16 @@ export type FromVoiceWorker =
       blockEnteredAt_s: number;
       recording: boolean;
     }
-  | { type: 'capture-stats'; quanta: number; droppedQuanta: number; blocksSent: number; rowsOverflowed: number }
+  | {
+      type: 'capture-stats';
+      quanta: number;
+      droppedQuanta: number;
+      /** Of those: overwritten in the worklet's ring (the worker fell behind), and never delivered by the audio thread. */
+      overwrittenQuanta: number;
+      skippedQuanta: number;
+      blocksSent: number;
+      rowsOverflowed: number;
+    }
   /** A recording ended: its samples, and its analysis as a take when it was recorded for a sound. */
   | {
       type: 'recorded';

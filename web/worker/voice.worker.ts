@@ -128,6 +128,8 @@ function openStream(port: MessagePort, rateHz: number, modelJson: string | null)
         type: 'capture-stats',
         quanta: m.quanta,
         droppedQuanta: m.droppedQuanta,
+        overwrittenQuanta: m.overwrittenQuanta,
+        skippedQuanta: m.skippedQuanta,
         blocksSent: m.blocksSent,
         rowsOverflowed: s.live.overflowed,
       });

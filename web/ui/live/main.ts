@@ -47,7 +47,7 @@ const undrawn: number[] = [];
 const latencies_ms: number[] = [];
 const frameIntervals_ms: number[] = [];
 let lastFrame_ms = 0;
-let dropped = { quanta: 0, dropped: 0 };
+let dropped = { quanta: 0, dropped: 0, overwritten: 0, skipped: 0 };
 /** Smoothed mouth values per pulse, for the test hook (bounded). */
 const history: { t_s: number; raw: number[]; smoothed: number[] }[] = [];
 
@@ -194,8 +194,11 @@ voice.onLive = (m) => {
 };
 
 voice.onStats = (s) => {
-  dropped = { quanta: s.quanta, dropped: s.droppedQuanta };
-  $('dropped').textContent = `${s.droppedQuanta} of ${s.quanta} (${((s.quanta * 128) / (mic?.sampleRateHz ?? 48000)).toFixed(0)} s)`;
+  dropped = { quanta: s.quanta, dropped: s.droppedQuanta, overwritten: s.overwrittenQuanta, skipped: s.skippedQuanta };
+  const seconds = ((s.quanta * 128) / (mic?.sampleRateHz ?? 48000)).toFixed(0);
+  $('dropped').textContent =
+    `${s.droppedQuanta} of ${s.quanta} in ${seconds} s` +
+    (s.droppedQuanta ? ` (${s.skippedQuanta} missed by the audio thread, ${s.overwrittenQuanta} not read in time)` : '');
   app.dataset['droppedQuanta'] = String(s.droppedQuanta);
 };
 
@@ -231,7 +234,7 @@ declare global {
     __lipsurfLive?: {
       latencies_ms(): number[];
       frameIntervals_ms(): number[];
-      dropped(): { quanta: number; dropped: number };
+      dropped(): { quanta: number; dropped: number; overwritten: number; skipped: number };
       history(): { t_s: number; raw: number[]; smoothed: number[] }[];
       /** Fires the track's 'ended' event, as an unplugged device does. */
       unplug(): void;
