@@ -3,9 +3,16 @@
 //! The input is constructed to look like dialogue: utterances of 1–4 s with pauses of
 //! 0.1–1.2 s, pulses at 90–220 Hz with jittery mouth values, unvoiced stretches and
 //! /m/-like murmurs in the 10 ms acoustic frames so the closure detector works too.
+//!
+//! Each benchmark runs twice: as wall time (criterion's default) and as the thread's CPU
+//! time, which is the "one core" figure the issue asks for and holds on a busy machine.
+
+#[path = "support/cpu_time.rs"]
+mod cpu_time;
 
 use std::hint::black_box;
 
+use criterion::measurement::Measurement;
 use criterion::{criterion_group, criterion_main, Criterion};
 use lipsurf_core::export::cues::CueSettings;
 use lipsurf_core::export::{export, ExportFormat, ExportInput};
@@ -100,7 +107,15 @@ fn ten_minutes_of_dialogue() -> (Analysis, Vec<MouthParams>) {
     (Analysis { sample_rate_hz: 44_100, duration_s: DURATION_S, segments, pulses, frames }, params)
 }
 
-fn bench(c: &mut Criterion) {
+fn bench_wall(c: &mut Criterion) {
+    bench(c, "10 min of speech");
+}
+
+fn bench_cpu(c: &mut Criterion<cpu_time::CpuTime>) {
+    bench(c, "10 min of speech, cpu time");
+}
+
+fn bench<M: Measurement>(c: &mut Criterion<M>, group: &str) {
     let (analysis, params) = ten_minutes_of_dialogue();
     let settings = TimelineSettings::default();
     let timeline = build_timeline(&analysis, &params, &settings).unwrap();
@@ -116,7 +131,7 @@ fn bench(c: &mut Criterion) {
     let input =
         ExportInput { analysis: &analysis, pulse_params: Some(&params), timeline: &timeline, cues: &cues };
 
-    let mut g = c.benchmark_group("10 min of speech");
+    let mut g = c.benchmark_group(group);
     g.sample_size(20);
     g.bench_function("timeline 30 fps", |b| {
         b.iter(|| build_timeline(black_box(&analysis), &params, &settings))
@@ -145,5 +160,10 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+criterion_group!(wall, bench_wall);
+criterion_group! {
+    name = cpu;
+    config = Criterion::default().with_measurement(cpu_time::CpuTime);
+    targets = bench_cpu
+}
+criterion_main!(wall, cpu);
