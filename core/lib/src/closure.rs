@@ -176,8 +176,8 @@ fn hop_of(frames: &[AcousticFrame]) -> f64 {
     if steps.is_empty() {
         return 0.01;
     }
-    steps.sort_by(f64::total_cmp);
-    steps[steps.len() / 2]
+    let mid = steps.len() / 2;
+    *steps.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
 /// Per-frame features the two rules share.

@@ -143,7 +143,8 @@ pub(crate) fn frame_guides(
 /// nor contribute. Weights are positive, so outputs stay within the range of the
 /// inputs; the taps are symmetric about each frame, so it has zero phase. Every
 /// neighbour is weighed (sparser sums leaked across changes of sound): 5σ + 1 terms
-/// per frame, 46 at 30 fps.
+/// per frame, 46 at 30 fps. The weight of a pair of frames is the same seen from either
+/// side, so each pair is weighed once and added to both frames' sums.
 pub(crate) fn hold_filter(
     values: &[[f32; 4]],
     guides: &[Option<[f32; 2]>],
@@ -162,47 +163,58 @@ pub(crate) fn hold_filter(
     // of branches.
     let has: Vec<f32> = guides.iter().map(|g| if g.is_some() { 1.0 } else { 0.0 }).collect();
     let g: Vec<[f32; 2]> = guides.iter().map(|g| g.unwrap_or([0.0; 2])).collect();
-    (0..n)
-        .map(|i| {
-            if guides[i].is_none() {
-                return values[i];
+    // Each frame's own term (weight has[i] · taps[0] · e⁰).
+    let mut acc: Vec<[f32; 4]> = (0..n).map(|i| values[i].map(|v| has[i] * taps[0] * v)).collect();
+    let mut wsum: Vec<f32> = (0..n).map(|i| has[i] * taps[0]).collect();
+    let mut w = vec![0f32; radius];
+    for i in 0..n {
+        if has[i] == 0.0 {
+            continue;
+        }
+        let hi = (i + radius).min(n - 1);
+        let m = hi - i;
+        let gi = g[i];
+        // The pair weights of frame i with its m later neighbours, in a loop the
+        // compiler can vectorise.
+        for ((wk, (gj, hj)), tap) in
+            w[..m].iter_mut().zip(g[i + 1..=hi].iter().zip(&has[i + 1..=hi])).zip(&taps[1..])
+        {
+            let (d0, d1) = (gj[0] - gi[0], gj[1] - gi[1]);
+            *wk = hj * tap * fast_exp(inv_g * (d0 * d0 + d1 * d1));
+        }
+        let vi = values[i];
+        let (mut ai, mut si) = (acc[i], wsum[i]);
+        for (k, &wk) in w[..m].iter().enumerate() {
+            let j = i + 1 + k;
+            si += wk;
+            wsum[j] += wk;
+            for p in 0..4 {
+                ai[p] += wk * values[j][p];
+                acc[j][p] += wk * vi[p];
             }
-            let lo = i.saturating_sub(radius);
-            let hi = (i + radius).min(n - 1);
-            let gi = g[i];
-            let mut acc = [0f32; 4];
-            let mut wsum = 0f32;
-            for j in lo..=hi {
-                let (d0, d1) = (g[j][0] - gi[0], g[j][1] - gi[1]);
-                let w = has[j] * taps[i.abs_diff(j)] * fast_exp(inv_g * (d0 * d0 + d1 * d1));
-                wsum += w;
-                for (a, v) in acc.iter_mut().zip(&values[j]) {
-                    *a += w * v;
-                }
-            }
-            acc.map(|a| a / wsum)
-        })
-        .collect()
+        }
+        acc[i] = ai;
+        wsum[i] = si;
+    }
+    (0..n).map(|i| if has[i] == 0.0 { values[i] } else { acc[i].map(|a| a / wsum[i]) }).collect()
 }
 
 /// `e^x` for `x <= 0`, to about 1e-4 relative (0 below −80 and for NaN): 2^(x log2 e) split
 /// into an exponent set directly in the float's bits and a cubic for the fraction.
-/// The hold filter evaluates a million of these for ten minutes of speech; the
-/// library `exp` made it the slowest stage.
+/// The hold filter evaluates half a million of these for ten minutes of speech; the
+/// library `exp` made it the slowest stage. Branch-free, so loops over it vectorise.
+#[inline]
 fn fast_exp(x: f32) -> f32 {
-    if x.is_nan() || x < -80.0 {
-        return 0.0;
-    }
-    let y = x * std::f32::consts::LOG2_E;
+    // `max` maps NaN to −80 too; `keep` zeroes both that and the true underflow.
+    let keep = if x >= -80.0 { 1.0 } else { 0.0 };
+    let y = x.max(-80.0) * std::f32::consts::LOG2_E;
     // floor without a libm call: truncate, then step down for negative fractions.
-    let mut n = y as i32;
-    if (n as f32) > y {
-        n -= 1;
-    }
+    let t = y as i32;
+    let n = t - i32::from((t as f32) > y);
     let f = y - n as f32;
     // 2^f on [0, 1): minimax cubic.
     let p = 1.0 + f * (0.695_976_1 + f * (0.224_940_4 + f * 0.079_083_5));
-    f32::from_bits(((n + 127) as u32) << 23) * p
+    keep * f32::from_bits(((n + 127) as u32) << 23) * p
 }
 
 #[cfg(test)]
