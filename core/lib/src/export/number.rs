@@ -39,7 +39,8 @@ fn push_decimal<const D: usize>(out: &mut Vec<u8>, x: f64, trim: bool) {
         out.extend_from_slice(format!("{:.*}", decimals, x).as_bytes());
         return;
     }
-    let scaled = magnitude as u64;
+    // Below 4e18, so the signed conversion (one instruction) is exact.
+    let scaled = magnitude as i64 as u64;
     let int = scaled / POW10[decimals];
     // Below 10^9, so 32-bit arithmetic suffices for the fraction.
     let mut frac = (scaled % POW10[decimals]) as u32;
@@ -86,9 +87,15 @@ fn push_decimal<const D: usize>(out: &mut Vec<u8>, x: f64, trim: bool) {
     out.truncate(start + len);
 }
 
-/// Decimal digits of `v` (at least one).
+/// Decimal digits of `v` (at least one). Export values are mostly below 1000, so those
+/// are answered first.
 fn digits(v: u64) -> usize {
-    1 + POW10_U64.iter().take_while(|&&p| v >= p).count()
+    match v {
+        0..10 => 1,
+        10..100 => 2,
+        100..1000 => 3,
+        _ => 1 + POW10_U64.iter().take_while(|&&p| v >= p).count(),
+    }
 }
 
 /// 10^1 … 10^19.
@@ -143,10 +150,14 @@ impl PushStr for Vec<u8> {
     }
 }
 
-/// The assembled output as text. Every writer pushes ASCII or whole UTF-8 strings, so
-/// this cannot fail; an error would be a bug, reported rather than hidden.
+/// The assembled output as text. Every writer pushes ASCII or whole UTF-8 strings (the
+/// only ways in are [`PushStr::push_str`], byte-string literals and the digit writers
+/// here), so the bytes are valid UTF-8 by construction. Checking 8 MB again cost a tenth
+/// of the JSON export; debug builds (and so the tests) still check.
 pub(crate) fn into_string(buf: Vec<u8>) -> String {
-    String::from_utf8(buf).expect("exports assemble valid UTF-8")
+    debug_assert!(std::str::from_utf8(&buf).is_ok(), "exports assemble valid UTF-8");
+    // SAFETY: see above — every byte comes from a `&str` or is ASCII.
+    unsafe { String::from_utf8_unchecked(buf) }
 }
 
 #[cfg(test)]
