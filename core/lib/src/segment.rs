@@ -107,12 +107,13 @@ impl FrameAnalyzer {
 
 /// The level below which an unvoiced frame is silence, in dB relative to the loudest frame.
 pub fn silence_threshold_db(relative_levels_db: &[f64]) -> f64 {
-    let mut sorted: Vec<f64> = relative_levels_db.iter().copied().filter(|v| v.is_finite()).collect();
-    if sorted.is_empty() {
+    let mut levels: Vec<f64> = relative_levels_db.iter().copied().filter(|v| v.is_finite()).collect();
+    if levels.is_empty() {
         return 0.0;
     }
-    sorted.sort_by(f64::total_cmp);
-    let floor = sorted[sorted.len() / 10];
+    // The 10th percentile: only its rank matters, so a selection instead of a (stable) sort.
+    let rank = levels.len() / 10;
+    let floor = *levels.select_nth_unstable_by(rank, f64::total_cmp).1;
     (floor + 10.0).clamp(-50.0, -20.0)
 }
 
