@@ -302,12 +302,11 @@ fn tail(a: &[f32], b: &[f32]) -> f32 {
 mod x86 {
     use std::arch::x86_64::*;
 
-    /// Lanes 0–7 and 8–15 in two 256-bit accumulators.
+    /// The first `body` products (a multiple of 16): lanes 0–7 and 8–15 in two 256-bit
+    /// accumulators, then lanes i and i + 8 added (the first step of the tree).
     #[inline]
     #[target_feature(enable = "avx")]
-    pub unsafe fn dot_avx(a: &[f32], b: &[f32]) -> f32 {
-        let body = a.len() / 16 * 16;
-        let (pa, pb) = (a.as_ptr(), b.as_ptr());
+    unsafe fn lanes_avx(pa: *const f32, pb: *const f32, body: usize) -> __m128 {
         let mut lo = _mm256_setzero_ps();
         let mut hi = _mm256_setzero_ps();
         let mut i = 0;
@@ -320,8 +319,15 @@ mod x86 {
             i += 16;
         }
         let s8 = _mm256_add_ps(lo, hi);
-        let s4 = _mm_add_ps(_mm256_castps256_ps128(s8), _mm256_extractf128_ps(s8, 1));
-        finish(s4) + super::tail(&a[body..], &b[body..])
+        _mm_add_ps(_mm256_castps256_ps128(s8), _mm256_extractf128_ps(s8, 1))
+    }
+
+    /// Lanes 0–7 and 8–15 in two 256-bit accumulators.
+    #[inline]
+    #[target_feature(enable = "avx")]
+    pub unsafe fn dot_avx(a: &[f32], b: &[f32]) -> f32 {
+        let body = a.len() / 16 * 16;
+        finish(lanes_avx(a.as_ptr(), b.as_ptr(), body)) + super::tail(&a[body..], &b[body..])
     }
 
     /// [`dot_avx`] for lengths that are a multiple of 16 (no tail loop): the same operations,
@@ -329,23 +335,8 @@ mod x86 {
     #[inline]
     #[target_feature(enable = "avx")]
     pub unsafe fn dot16_avx(a: &[f32], b: &[f32]) -> f32 {
-        debug_assert!(a.len() == b.len() && a.len() % 16 == 0);
-        let n = a.len().min(b.len()) / 16 * 16;
-        let (pa, pb) = (a.as_ptr(), b.as_ptr());
-        let mut lo = _mm256_setzero_ps();
-        let mut hi = _mm256_setzero_ps();
-        let mut i = 0;
-        while i < n {
-            lo = _mm256_add_ps(lo, _mm256_mul_ps(_mm256_loadu_ps(pa.add(i)), _mm256_loadu_ps(pb.add(i))));
-            hi = _mm256_add_ps(
-                hi,
-                _mm256_mul_ps(_mm256_loadu_ps(pa.add(i + 8)), _mm256_loadu_ps(pb.add(i + 8))),
-            );
-            i += 16;
-        }
-        let s8 = _mm256_add_ps(lo, hi);
-        let s4 = _mm_add_ps(_mm256_castps256_ps128(s8), _mm256_extractf128_ps(s8, 1));
-        finish(s4) + 0.0
+        debug_assert!(a.len() == b.len() && a.len().is_multiple_of(16));
+        finish(lanes_avx(a.as_ptr(), b.as_ptr(), a.len().min(b.len()) / 16 * 16)) + 0.0
     }
 
     /// Lanes 0–3, 4–7, 8–11, 12–15 in four 128-bit accumulators.
