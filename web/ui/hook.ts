@@ -1,8 +1,10 @@
-// The page's test and bench hook, `window.__lipsurf`: the same engine the page uses, reachable
-// from Playwright and from the browser console. Types only; main.ts installs it.
+// The pages' test and bench hooks: `window.__lipsurf` (the Animate page's engine, installed by
+// main.ts), `__lipsurfTrain` and `__lipsurfModels` (train/main.ts, train/models-ui.ts) and
+// `__lipsurfLive` (live/main.ts). Types only, in one place, so the Playwright specs see them too.
 
 import type { FlowDebug, LoadOutcome } from './flow.ts';
 import type { Analysed, PcmAudio } from './lipsurf.ts';
+import type { QuarantinedModel, StoredModel } from './model-store.ts';
 
 export interface LipsurfHook {
   /** The last load shown on the page. */
@@ -20,8 +22,38 @@ export interface LipsurfHook {
   };
 }
 
+/** The Train page: its takes as captured, the model built from them, and build timings. */
+export interface LipsurfTrainHook {
+  takeWavs(): { sound: string; source: string; wavBase64: string }[];
+  modelJson(): string | null;
+  buildMs(): number | null;
+  /** Builds the model `n` more times from the same takes; each build's time (the model shown stays). */
+  rebuildMs(n: number): Promise<number[]>;
+}
+
+/** The Train page's saved-models panel: the store as that page uses it. */
+export interface LipsurfModelsHook {
+  save(name: string, json: string): Promise<StoredModel>;
+  list(): Promise<{ models: StoredModel[]; quarantined: QuarantinedModel[] }>;
+}
+
+/** The Live page: latency and frame timing, capture health, the mouth history. */
+export interface LipsurfLiveHook {
+  latencies_ms(): number[];
+  frameIntervals_ms(): number[];
+  dropped(): { quanta: number; dropped: number; overwritten: number; skipped: number };
+  history(): { t_s: number; raw: number[]; smoothed: number[] }[];
+  /** Fires the track's 'ended' event, as an unplugged device does. */
+  unplug(): void;
+  /** readyState of every track of the stream opened last ('ended' once stopped). */
+  trackStates(): string[];
+}
+
 declare global {
   interface Window {
     __lipsurf?: LipsurfHook;
+    __lipsurfTrain?: LipsurfTrainHook;
+    __lipsurfModels?: LipsurfModelsHook;
+    __lipsurfLive?: LipsurfLiveHook;
   }
 }

@@ -229,21 +229,6 @@ function frame(now_ms: number): void {
   requestAnimationFrame(frame);
 }
 
-declare global {
-  interface Window {
-    __lipsurfLive?: {
-      latencies_ms(): number[];
-      frameIntervals_ms(): number[];
-      dropped(): { quanta: number; dropped: number; overwritten: number; skipped: number };
-      history(): { t_s: number; raw: number[]; smoothed: number[] }[];
-      /** Fires the track's 'ended' event, as an unplugged device does. */
-      unplug(): void;
-      /** readyState of every track of the stream opened last ('ended' once stopped). */
-      trackStates(): string[];
-    };
-  }
-}
-
 window.__lipsurfLive = {
   latencies_ms: () => [...latencies_ms],
   frameIntervals_ms: () => [...frameIntervals_ms],

@@ -510,18 +510,6 @@ async function restoreSession(): Promise<void> {
   if (damaged) status.textContent += ` ${damaged} damaged takes were skipped.`;
 }
 
-declare global {
-  interface Window {
-    __lipsurfTrain?: {
-      takeWavs(): { sound: string; source: string; wavBase64: string }[];
-      modelJson(): string | null;
-      buildMs(): number | null;
-      /** Builds the model `n` more times from the same takes; each build's time (the model shown stays). */
-      rebuildMs(n: number): Promise<number[]>;
-    };
-  }
-}
-
 function base64(bytes: ArrayBuffer): string {
   const u8 = new Uint8Array(bytes);
   let s = '';

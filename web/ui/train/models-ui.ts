@@ -14,16 +14,6 @@ import {
 } from '../model-store.ts';
 import type { VoiceClient } from '../voice/client.ts';
 
-declare global {
-  interface Window {
-    /** Test hook: the store as this page uses it. */
-    __lipsurfModels?: {
-      save(name: string, json: string): Promise<StoredModel>;
-      list(): Promise<{ models: StoredModel[]; quarantined: QuarantinedModel[] }>;
-    };
-  }
-}
-
 function $(id: string): HTMLElement {
   const el = document.getElementById(id);
   if (!el) throw new Error(`#${id} is missing from the page`);
