@@ -44,17 +44,25 @@ fn main() {
     group.finish();
     c.final_summary();
 
-    // The figure the issue asks for, best of five (the machine may be busy).
-    let mut best = f64::INFINITY;
+    // The figure the issue asks for: best and median of seven runs, with the machine's load
+    // beside them (the machine is shared; the best run is the one least disturbed).
+    let mut times = Vec::new();
     let mut pulses = 0;
-    for _ in 0..5 {
+    for _ in 0..7 {
         let t = Instant::now();
         pulses = run(&mut analyzer, &ten_min);
-        best = best.min(t.elapsed().as_secs_f64());
+        times.push(t.elapsed().as_secs_f64());
     }
+    times.sort_by(f64::total_cmp);
+    let (best, median) = (times[0], times[times.len() / 2]);
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
-        "FIGURE analysis native: 600 s of 44.1 kHz speech in {:.1} ms = {:.0}x real time ({pulses} pulses), best of 5",
+        "FIGURE analysis native: 600 s of 44.1 kHz speech in {:.1} ms = {:.0}x real time ({pulses} pulses), \
+         best of 7; median {:.1} ms = {:.0}x; load average {}",
         best * 1e3,
-        600.0 / best
+        600.0 / best,
+        median * 1e3,
+        600.0 / median,
+        load.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
     );
 }
