@@ -178,34 +178,11 @@ fn wav_claiming(
     data: &[u8],
     data_size: u32,
 ) -> Vec<u8> {
-    let block = width * channels;
-    let mut fmt = Vec::new();
-    for v in [tag, channels] {
-        fmt.extend(v.to_le_bytes());
-    }
-    fmt.extend(rate.to_le_bytes());
-    fmt.extend((rate * block as u32).to_le_bytes());
-    fmt.extend(block.to_le_bytes());
-    fmt.extend(bits.to_le_bytes());
-    fmt.extend(fmt_extra);
-    let mut out = b"RIFF\0\0\0\0WAVEfmt ".to_vec();
-    out.extend((fmt.len() as u32).to_le_bytes());
-    out.extend(&fmt);
-    out.extend(b"data");
-    out.extend(data_size.to_le_bytes());
-    out.extend(data);
-    let riff = (out.len() - 8) as u32;
-    out[4..8].copy_from_slice(&riff.to_le_bytes());
-    out
+    wav::wav_with_header(tag, channels, rate, width, bits, fmt_extra, data, Some(data_size))
 }
 
 fn extensible_extra(valid_bits: u16, sub_tag: u16) -> Vec<u8> {
-    let mut e = 22u16.to_le_bytes().to_vec();
-    e.extend(valid_bits.to_le_bytes());
-    e.extend(4u32.to_le_bytes());
-    e.extend(sub_tag.to_le_bytes());
-    e.extend([0, 0, 0, 0, 0x10, 0, 0x80, 0, 0, 0xAA, 0, 0x38, 0x9B, 0x71]);
-    e
+    wav::extensible_fmt_extra(valid_bits, sub_tag)
 }
 
 fn i16_bytes(x: &[f32]) -> Vec<u8> {

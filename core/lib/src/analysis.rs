@@ -353,7 +353,7 @@ pub fn validate(samples: &[f32], sample_rate_hz: u32) -> Result<()> {
     // Beyond non-finite samples, finite ones near f32::MAX are refused too (found by
     // fuzzing: they overflow frame energies to inf and spectral centroids to NaN).
     const CHUNK: usize = 256;
-    let unusable = |v: &f32| !(v.abs() <= MAX_ABS_SAMPLE);
+    let unusable = |v: &f32| v.is_nan() || v.abs() > MAX_ABS_SAMPLE;
     let bad_chunk = samples.chunks(CHUNK).position(|c| c.iter().fold(false, |bad, v| bad | unusable(v)));
     if let Some(i) =
         bad_chunk.and_then(|c| samples[c * CHUNK..].iter().position(unusable).map(|i| c * CHUNK + i))

@@ -187,7 +187,7 @@ fn parse_format(body: &[u8]) -> Result<Format> {
         }
     };
     // The container is what the samples occupy; bits may be fewer (24 valid bits in 4 bytes).
-    let width = if block_align == 0 || block_align % channels != 0 {
+    let width = if block_align == 0 || !block_align.is_multiple_of(channels) {
         // A broken block align: fall back on the bits, rounded up to whole bytes.
         bits.div_ceil(8)
     } else {
@@ -318,6 +318,50 @@ pub fn encode_wav_i16(samples: &[f32], sample_rate_hz: u32) -> Vec<u8> {
     out.into_inner()
 }
 
+/// A WAV file with a hand-made header around `data`, for tests and fixture tools (broken
+/// files included): `tag` is the format tag, `width` the bytes per sample (block align and
+/// byte rate follow from it), `bits` the declared bits, `fmt_extra` what follows the 16
+/// bytes of the format; the data chunk claims `data_size` bytes (the data's length if `None`).
+#[allow(clippy::too_many_arguments)]
+pub fn wav_with_header(
+    tag: u16,
+    channels: u16,
+    rate_hz: u32,
+    width: u16,
+    bits: u16,
+    fmt_extra: &[u8],
+    data: &[u8],
+    data_size: Option<u32>,
+) -> Vec<u8> {
+    let block = width.wrapping_mul(channels);
+    let mut out = b"RIFF\0\0\0\0WAVEfmt ".to_vec();
+    out.extend((16 + fmt_extra.len() as u32).to_le_bytes());
+    out.extend(tag.to_le_bytes());
+    out.extend(channels.to_le_bytes());
+    out.extend(rate_hz.to_le_bytes());
+    out.extend(rate_hz.wrapping_mul(block as u32).to_le_bytes());
+    out.extend(block.to_le_bytes());
+    out.extend(bits.to_le_bytes());
+    out.extend(fmt_extra);
+    out.extend(b"data");
+    out.extend(data_size.unwrap_or(data.len() as u32).to_le_bytes());
+    out.extend(data);
+    let riff = (out.len() - 8) as u32;
+    out[4..8].copy_from_slice(&riff.to_le_bytes());
+    out
+}
+
+/// What follows the format in a `WAVE_FORMAT_EXTENSIBLE` header (for [`wav_with_header`]):
+/// cbSize 22, the valid bits, a channel mask and the sub-format GUID of `sub_tag`.
+pub fn extensible_fmt_extra(valid_bits: u16, sub_tag: u16) -> Vec<u8> {
+    let mut e = 22u16.to_le_bytes().to_vec();
+    e.extend(valid_bits.to_le_bytes());
+    e.extend(4u32.to_le_bytes());
+    e.extend(sub_tag.to_le_bytes());
+    e.extend(SUBTYPE_GUID_TAIL);
+    e
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -394,42 +438,20 @@ mod tests {
         }
     }
 
-    /// A WAV file of raw `data` with a hand-built `fmt ` chunk (`fmt_extra` after its 16 bytes).
     fn raw_wav(
         tag: u16,
         channels: u16,
         rate: u32,
         width: u16,
         bits: u16,
-        fmt_extra: &[u8],
+        extra: &[u8],
         data: &[u8],
     ) -> Vec<u8> {
-        let mut fmt = Vec::new();
-        fmt.extend(tag.to_le_bytes());
-        fmt.extend(channels.to_le_bytes());
-        fmt.extend(rate.to_le_bytes());
-        fmt.extend((rate * (width * channels) as u32).to_le_bytes());
-        fmt.extend((width * channels).to_le_bytes());
-        fmt.extend(bits.to_le_bytes());
-        fmt.extend(fmt_extra);
-        let mut out = b"RIFF\0\0\0\0WAVEfmt ".to_vec();
-        out.extend((fmt.len() as u32).to_le_bytes());
-        out.extend(&fmt);
-        out.extend(b"data");
-        out.extend((data.len() as u32).to_le_bytes());
-        out.extend(data);
-        let riff = (out.len() - 8) as u32;
-        out[4..8].copy_from_slice(&riff.to_le_bytes());
-        out
+        wav_with_header(tag, channels, rate, width, bits, extra, data, None)
     }
 
     fn extensible(valid_bits: u16, sub_tag: u16) -> Vec<u8> {
-        let mut e = 22u16.to_le_bytes().to_vec();
-        e.extend(valid_bits.to_le_bytes());
-        e.extend(4u32.to_le_bytes());
-        e.extend(sub_tag.to_le_bytes());
-        e.extend(SUBTYPE_GUID_TAIL);
-        e
+        extensible_fmt_extra(valid_bits, sub_tag)
     }
 
     #[test]

@@ -17,7 +17,7 @@
 
 use lipsurf_core::export::cues::CueSettings;
 use lipsurf_core::export::{export, ExportFormat, ExportInput};
-use lipsurf_core::render::{MouthStyle, SpriteSheet};
+use lipsurf_core::render::{sheet_grid, MouthStyle, SpriteSheet};
 use lipsurf_core::timeline::{build_timeline, ClosureSource, Timeline, TimelineSettings};
 use lipsurf_core::{Error, MouthParams, Result};
 use wasm_bindgen::prelude::*;
@@ -216,6 +216,7 @@ impl Animation {
 
     fn sheet(&self, frame_px: u32, image: &str) -> Result<SpriteSheetFile> {
         let frames = &self.timeline.frames;
+        check_sheet_memory(frames.len(), frame_px)?;
         let mut sheet = SpriteSheet::new(frames.len(), frame_px, None, &MouthStyle::default(), image)?;
         for f in frames {
             sheet.push(f.t_s, f.params)?;
@@ -244,6 +245,25 @@ impl SpriteSheetFile {
     pub fn index_json(&self) -> String {
         self.index_json.clone()
     }
+}
+
+/// Largest sprite sheet picture drawn in the browser. The core allows sheets of up to
+/// 16384 px a side (1 GiB of pixels); in WASM a failed allocation of that size aborts the
+/// instance instead of returning an error, so the facade refuses such sheets up front.
+const MAX_SHEET_BYTES: u64 = 256 << 20;
+
+fn check_sheet_memory(frames: usize, frame_px: u32) -> Result<()> {
+    let (columns, rows) = sheet_grid(frames, frame_px, None)?;
+    let bytes = u64::from(columns) * u64::from(rows) * u64::from(frame_px).pow(2) * 4;
+    if bytes > MAX_SHEET_BYTES {
+        return Err(Error::InvalidInput(format!(
+            "a sprite sheet of {frames} frames at {frame_px} px would take {} MB, more than the {} MB \
+             drawn in the browser: choose a smaller frame size",
+            bytes >> 20,
+            MAX_SHEET_BYTES >> 20
+        )));
+    }
+    Ok(())
 }
 
 fn check_same_analysis(analysis: &AnalysisResult, prediction: &Prediction) -> Result<()> {
@@ -369,5 +389,15 @@ mod tests {
         let index: serde_json::Value = serde_json::from_str(&sheet.index_json()).unwrap();
         assert_eq!(index["frames"].as_array().unwrap().len(), anim.frame_count());
         assert_eq!(index["image"], "take.png");
+    }
+
+    #[test]
+    fn a_sheet_too_large_for_the_browser_is_refused_before_drawing() {
+        // 200 frames at 1024 px: a 15 × 14 grid the core accepts (under 16384 px a side),
+        // 840 MiB of pixels.
+        let e = check_sheet_memory(200, 1024).unwrap_err().to_string();
+        assert!(e.contains("smaller frame size"), "{e}");
+        assert!(check_sheet_memory(300, 128).is_ok());
+        assert!(check_sheet_memory(0, 128).is_err());
     }
 }
