@@ -312,7 +312,7 @@ test('broken model files: a message each, the built-in model kept', async ({ pag
     JSON.stringify({ ...doc, sounds: doc.sounds.map((s: object, k: number) => ({ ...s, points: f(k) })) });
   const cases: [string, string, RegExp][] = [
     ['truncated.json', text.slice(0, text.length / 2), /truncated/],
-    ['nan.json', text.replace(String(doc.sounds[0].points[0][0]), 'NaN'), /not valid JSON/],
+    ['nan.json', text.replace(String(doc.sounds[0].points[0][0]), 'NaN'), /NaN and Infinity are not numbers/],
     [
       'collinear.json',
       withPoints((k) => [0, 1, 2, 3].map((i) => [0.8 + 0.04 * (4 * k + i), 0.5 + 0.03 * (4 * k + i)])),

@@ -35,6 +35,7 @@ test('import: corrupt and newer-version files change nothing; a valid one is lis
   await expect(page.locator('#models-error')).toContainText(/newer lipsurf \(version 99\)/);
   await importText(page, 'nan.json', BUILTIN.replace(/"jaw": ?[0-9.]+/, '"jaw": NaN'));
   await expect(page.locator('#models-error')).toContainText('nan.json was not imported');
+  await expect(page.locator('#models-error')).toContainText('NaN and Infinity are not numbers in JSON');
   await expect(savedList(page)).toHaveCount(0);
 
   const markup = '<img src=x onerror="window.__owned=1">Voice';

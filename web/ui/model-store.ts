@@ -93,6 +93,10 @@ export function documentHeaderProblem(json: string): string | null {
   try {
     doc = JSON.parse(json);
   } catch (e) {
+    // Tools that write NaN or Infinity produce text JSON cannot hold; say so plainly.
+    if (/[:,[]\s*-?(NaN|Infinity)\b/.test(json)) {
+      return 'the model text is not valid JSON: NaN and Infinity are not numbers in JSON; every number in a model must be finite';
+    }
     return `the model text is not valid JSON (${(e as Error).message})`;
   }
   if (typeof doc !== 'object' || doc === null || Array.isArray(doc)) return 'the model text is not a JSON object';

@@ -498,7 +498,7 @@ fn bad_input_matrix() {
 
     let first = model["sounds"][0]["points"][0][0].to_string();
     let o = analyze_with_model("model-nan.json", &text.replacen(&first, "NaN", 1));
-    refused(&o, "NaN model", &["not valid JSON"]);
+    refused(&o, "NaN model", &["NaN and Infinity are not numbers"]);
     record("model JSON with NaN", &o);
 
     let with_points = |f: &dyn Fn(usize) -> Vec<[f64; 2]>| {

@@ -133,7 +133,7 @@ impl Model {
 
     /// Parse and validate a model document.
     pub fn from_json(text: &str) -> Result<Model> {
-        let value: serde_json::Value = serde_json::from_str(text).map_err(json_error)?;
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| json_error(text, e))?;
         let obj =
             value.as_object().ok_or_else(|| Error::Model("the document is not a JSON object".into()))?;
         match obj.get("format").and_then(|f| f.as_str()) {
@@ -353,15 +353,30 @@ impl LivePredictor {
     }
 }
 
-fn json_error(e: serde_json::Error) -> Error {
+fn json_error(text: &str, e: serde_json::Error) -> Error {
     match e.classify() {
         serde_json::error::Category::Eof => Error::Model(format!(
             "the document ends early (line {}, column {}): the file is truncated",
             e.line(),
             e.column()
         )),
+        _ if non_finite_at(text, e.line(), e.column()) => Error::Model(format!(
+            "line {}, column {}: NaN and Infinity are not numbers in JSON; every number in a model must be finite",
+            e.line(),
+            e.column()
+        )),
         _ => Error::Model(format!("not valid JSON: {e}")),
     }
+}
+
+/// Whether the JSON error at `line`/`column` (1-based; serde_json points at or just past
+/// the offending character) sits on a `NaN` or `Infinity` token, as other tools write them.
+fn non_finite_at(text: &str, line: usize, column: usize) -> bool {
+    let Some(row) = text.lines().nth(line.saturating_sub(1)) else { return false };
+    let chars: Vec<char> = row.chars().collect();
+    let at = column.saturating_sub(1).min(chars.len());
+    let window: String = chars[at.saturating_sub(2)..(at + 9).min(chars.len())].iter().collect();
+    window.contains("NaN") || window.contains("Infinity")
 }
 
 /// Widest moment values accepted for a point: means within the band, variances within the

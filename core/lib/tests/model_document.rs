@@ -128,9 +128,14 @@ fn newer_or_foreign_documents_are_refused_clearly() {
 
 #[test]
 fn non_finite_and_out_of_range_numbers_are_refused() {
-    // JSON has no NaN; a NaN written by a careless tool is a syntax error.
-    let text = json_of(&doc()).replacen("1.95", "NaN", 1);
-    assert!(refused(&text).contains("not valid JSON"));
+    // JSON has no NaN; a NaN or Infinity written by a careless tool is a syntax error, and
+    // the message says so rather than only pointing at a column.
+    for token in ["NaN", "-Infinity", "Infinity"] {
+        let e = refused(&json_of(&doc()).replacen("1.95", token, 1));
+        assert!(e.contains("NaN and Infinity are not numbers in JSON"), "{token}: {e}");
+    }
+    // Other syntax errors keep the parser's message.
+    assert!(refused(&json_of(&doc()).replacen("1.95", "1.95x", 1)).contains("not valid JSON"));
     // Overflowing numbers.
     let text = json_of(&doc()).replacen("1.95", "1e999", 1);
     let e = refused(&text);
