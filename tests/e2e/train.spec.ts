@@ -81,7 +81,10 @@ test('eight sounds recorded from the microphone become a saved model equal to th
         const withPage = JSON.parse(cli(['analyze', probe, '--model', writeTemp(work, 'page-model.json', stored)])) as { pulses: Pulses };
         const withCli = JSON.parse(cli(['analyze', probe, '--model', cliModel])) as { pulses: Pulses };
         expect(withPage.pulses.length).toBeGreaterThan(10);
-        expectClose(withPage.pulses, withCli.pulses, 1e-5);
+        // Both analyses are the native CLI's; only the models differ, in their last bits. The
+        // mouth values are written to 1e-4, so such a difference can still move one of them by
+        // a unit in that last place: allow one unit and a half.
+        expectClose(withPage.pulses, withCli.pulses, 1.5e-4);
       }
     }
   } finally {
