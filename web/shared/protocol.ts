@@ -453,12 +453,3 @@ export function peaksInto(samples: ArrayLike<number>, size: number, first: numbe
     peaks.max[b] = Number.isFinite(hi) ? hi : 0;
   }
 }
-
-/** Capture worklet → page: a chunk of mono input. */
-export type CaptureMessage = {
-  type: 'chunk';
-  samples: Float32Array;
-  sampleRateHz: number;
-  /** AudioContext `currentTime` of the render quantum that completed the chunk. */
-  quantumTimeS: number;
-};
