@@ -1,8 +1,8 @@
-// The few IndexedDB steps the stores share: open a database (creating its stores on first use)
-// and wait for a request or a transaction.
+// The few IndexedDB steps the stores share: open a database (creating its stores on first use),
+// keep it open between calls, and wait for a request or a transaction.
 
 /** Opens `name`, creating the `stores` (keyPath 'id') when the database is new. */
-export function openDatabase(name: string, stores: string[]): Promise<IDBDatabase> {
+function openDatabase(name: string, stores: string[]): Promise<IDBDatabase> {
   return new Promise<IDBDatabase>((resolve, reject) => {
     if (typeof indexedDB === 'undefined') {
       reject(new Error('this browser offers no IndexedDB, so nothing can be saved'));
@@ -17,6 +17,28 @@ export function openDatabase(name: string, stores: string[]): Promise<IDBDatabas
     request.onerror = () => reject(request.error ?? new Error('IndexedDB could not be opened'));
     request.onblocked = () => reject(new Error('IndexedDB is blocked by another tab of this app'));
   });
+}
+
+/**
+ * A cached opener for `name`: the first call opens the database, later calls reuse it. A failed
+ * open is forgotten so the next call tries again, and when another tab upgrades the schema the
+ * connection is closed (letting it) and reopened on next use.
+ */
+export function databaseOpener(name: string, stores: string[]): () => Promise<IDBDatabase> {
+  let opened: Promise<IDBDatabase> | null = null;
+  return () => {
+    opened ??= openDatabase(name, stores).then((d) => {
+      d.onversionchange = () => {
+        d.close();
+        opened = null;
+      };
+      return d;
+    });
+    opened.catch(() => {
+      opened = null;
+    });
+    return opened;
+  };
 }
 
 /** Resolves with a request's result. */

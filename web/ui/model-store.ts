@@ -15,7 +15,7 @@
 // The store checks a document's header only (format, version, name): the pages validate a
 // document through the WASM facade (`Model.from_json`) before saving it.
 
-import { committed, openDatabase, requested } from './idb.ts';
+import { committed, databaseOpener, requested } from './idb.ts';
 
 export interface StoredModel {
   id: string;
@@ -54,22 +54,7 @@ export const MODEL_VERSION = 1;
 /** Longest model name kept (longer names are cut). */
 export const MAX_NAME_CHARS = 120;
 
-let opened: Promise<IDBDatabase> | null = null;
-
-function db(): Promise<IDBDatabase> {
-  opened ??= openDatabase(DB_NAME, [MODELS, QUARANTINE]).then((d) => {
-    // Another tab upgrading the schema: let it, and reopen on next use.
-    d.onversionchange = () => {
-      d.close();
-      opened = null;
-    };
-    return d;
-  });
-  opened.catch(() => {
-    opened = null;
-  });
-  return opened;
-}
+const db = databaseOpener(DB_NAME, [MODELS, QUARANTINE]);
 
 const promised = requested;
 const done = (tx: IDBTransaction) => committed(tx, 'the save');

@@ -2,7 +2,7 @@
 // IndexedDB (a database of their own, so the model store's schema never has to change for
 // them). One take is one record written in one transaction.
 
-import { committed, openDatabase, requested } from './idb.ts';
+import { committed, databaseOpener, requested } from './idb.ts';
 
 interface TakeRecord {
   id: string;
@@ -16,15 +16,7 @@ const STORE = 'takes';
 /** Takes kept; older ones are removed when a new take is saved. */
 const KEEP_TAKES = 8;
 
-let opened: Promise<IDBDatabase> | null = null;
-
-function db(): Promise<IDBDatabase> {
-  opened ??= openDatabase(DB_NAME, [STORE]);
-  opened.catch(() => {
-    opened = null;
-  });
-  return opened;
-}
+const db = databaseOpener(DB_NAME, [STORE]);
 
 /** Saves WAV bytes as a take and returns its id. The oldest takes beyond the last few are removed. */
 export async function saveTake(wav: ArrayBuffer, name: string): Promise<string> {

@@ -1,7 +1,7 @@
 // The Train page's session: every take's samples in IndexedDB, so a reload (or a browser
 // restarted between takes) keeps the session. One take is one record in one transaction.
 
-import { committed, openDatabase } from '../idb.ts';
+import { committed, databaseOpener } from '../idb.ts';
 
 export interface SessionTake {
   id: string;
@@ -15,15 +15,7 @@ export interface SessionTake {
 const DB_NAME = 'lipsurf-train-session';
 const STORE = 'takes';
 
-let opened: Promise<IDBDatabase> | null = null;
-
-function db(): Promise<IDBDatabase> {
-  opened ??= openDatabase(DB_NAME, [STORE]);
-  opened.catch(() => {
-    opened = null;
-  });
-  return opened;
-}
+const db = databaseOpener(DB_NAME, [STORE]);
 
 async function run(mode: IDBTransactionMode, work: (store: IDBObjectStore) => void): Promise<void> {
   const tx = (await db()).transaction(STORE, mode);
