@@ -7,6 +7,7 @@ import { TRACK_COLOR } from './colors.ts';
 import type { HeatMapPlan } from './surfaces.ts';
 import type { MomentPlanePlan } from './momentPlane.ts';
 import type { TimelinePlan } from './timelineView.ts';
+import { rasterizeTrack, rgbaOf } from './trackRaster.ts';
 
 type Ctx = CanvasRenderingContext2D | OffscreenCanvasRenderingContext2D;
 
@@ -118,21 +119,9 @@ function dots(ctx: Ctx, points: Float32Array, radius: number): void {
 /** Above this many pulses a track is rasterised in JS (bounded by pixels), not stroked path by path. */
 export const RASTER_TRACK_POINTS = 4000;
 
-/** [r, g, b, a 0‥255] of a CSS `rgb()`/`rgba()` or `#rrggbb` colour. */
-function rgbaOf(css: string): [number, number, number, number] {
-  const hex = /^#([0-9a-f]{6})$/i.exec(css);
-  if (hex) {
-    const v = parseInt(hex[1]!, 16);
-    return [(v >> 16) & 255, (v >> 8) & 255, v & 255, 255];
-  }
-  const m = /rgba?\(\s*([\d.]+)\s*,\s*([\d.]+)\s*,\s*([\d.]+)\s*(?:,\s*([\d.]+)\s*)?\)/.exec(css);
-  if (!m) return [0, 0, 0, 255];
-  return [Number(m[1]), Number(m[2]), Number(m[3]), Math.round(255 * (m[4] === undefined ? 1 : Number(m[4])))];
-}
-
 /**
- * A long file's track: lines and dots written straight into pixels (one ImageData at the
- * canvas' device resolution, then one drawImage), so a 10-minute file costs a few ms where
+ * A long file's track: lines and dots written straight into pixels (views/trackRaster.ts, at
+ * the canvas' device resolution), then one drawImage, so a 10-minute file costs a few ms where
  * tens of thousands of anti-aliased paths would block the page.
  */
 function rasterTrack(
@@ -155,51 +144,22 @@ function rasterTrack(
     blit(ctx, lastRaster.layer);
     return;
   }
-  const image = new ImageData(Math.max(1, width), Math.max(1, height));
-  const px = image.data;
-  const put = (x: number, y: number, c: readonly number[]) => {
-    if (x < 0 || y < 0 || x >= width || y >= height) return;
-    const o = (y * width + x) * 4;
-    px[o] = c[0]!;
-    px[o + 1] = c[1]!;
-    px[o + 2] = c[2]!;
-    px[o + 3] = c[3]!;
-  };
-  const lineC = rgbaOf(line);
-  const dotC = rgbaOf(dot);
-  const dx = (i: number) => t.a * points[2 * i]! + t.e;
-  const dy = (i: number) => t.d * points[2 * i + 1]! + t.f;
-  const starts = new Set(runStarts);
-  const n = points.length / 2;
-  for (let i = 1; i < n; i++) {
-    if (starts.has(i)) continue;
-    const x0 = dx(i - 1);
-    const y0 = dy(i - 1);
-    const x1 = dx(i);
-    const y1 = dy(i);
-    if (!(Number.isFinite(x0) && Number.isFinite(y0) && Number.isFinite(x1) && Number.isFinite(y1))) continue;
-    const steps = Math.min(4096, Math.ceil(Math.max(Math.abs(x1 - x0), Math.abs(y1 - y0))));
-    for (let s = 0; s <= steps; s++) {
-      const f = steps === 0 ? 0 : s / steps;
-      put(Math.floor(x0 + (x1 - x0) * f), Math.floor(y0 + (y1 - y0) * f), lineC);
-    }
-  }
-  const r = Math.max(1, radius * t.a);
-  const reach = Math.ceil(r);
-  for (let i = 0; i < n; i++) {
-    const cx = dx(i);
-    const cy = dy(i);
-    if (!(Number.isFinite(cx) && Number.isFinite(cy))) continue;
-    for (let oy = -reach; oy <= reach; oy++) {
-      for (let ox = -reach; ox <= reach; ox++) {
-        if (ox * ox + oy * oy <= r * r) put(Math.floor(cx) + ox, Math.floor(cy) + oy, dotC);
-      }
-    }
-  }
+  const w = Math.max(1, width);
+  const h = Math.max(1, height);
+  const pixels = rasterizeTrack({
+    points,
+    runStarts,
+    transform: { a: t.a, d: t.d, e: t.e, f: t.f },
+    width: w,
+    height: h,
+    line: rgbaOf(line),
+    dot: rgbaOf(dot),
+    radius,
+  });
   const layer = document.createElement('canvas');
-  layer.width = image.width;
-  layer.height = image.height;
-  layer.getContext('2d')?.putImageData(image, 0, 0);
+  layer.width = w;
+  layer.height = h;
+  layer.getContext('2d')?.putImageData(new ImageData(pixels, w, h), 0, 0);
   lastRaster = { key, points: points.slice(), runStarts: [...runStarts], layer };
   blit(ctx, layer);
 }
@@ -460,8 +420,8 @@ export function paintTimelineStatic(ctx: Ctx, plan: TimelinePlan): void {
   ctx.moveTo(c.x, Math.round(plan.zeroY) + 0.5);
   ctx.lineTo(c.x + c.width, Math.round(plan.zeroY) + 0.5);
   ctx.stroke();
-  ctx.lineWidth = 1.5;
   for (const curve of plan.curves) {
+    ctx.lineWidth = curve.lineWidth;
     ctx.strokeStyle = curve.color;
     ctx.beginPath();
     const p = curve.points;

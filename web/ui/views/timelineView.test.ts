@@ -1,6 +1,8 @@
 import assert from 'node:assert/strict';
 import { describe, it } from 'node:test';
 import {
+  CURVE_LINE_PX,
+  curveLineWidth,
   decimateCurve,
   timelinePlan,
   timelineTimeToX,
@@ -125,5 +127,42 @@ describe('decimateCurve', () => {
     const out = decimateCurve(t, v, (x) => x * 1, (y) => y);
     // column 0: max 5 at i=1 comes before min -5 at i=2; column 1: one point.
     assert.deepEqual([...out], [0.5, 5, 0.5, -5, 1.5, 2]);
+  });
+
+  it('grows past its first buffer and matches a plain per-column scan', () => {
+    const n = 50_000; // more frames than the first 4096-number buffer holds columns for
+    const t = Float64Array.from({ length: n }, (_, i) => i);
+    const v = Float64Array.from(t, (x) => Math.sin(x * 0.07) * Math.cos(x * 0.003));
+    const toX = (x: number) => x / 10; // 10 frames per column
+    const out = decimateCurve(t, v, toX, (y) => -y);
+    const expected: number[] = [];
+    for (let c = 0; c < n / 10; c++) {
+      const col = [...v.subarray(10 * c, 10 * c + 10)];
+      const lo = Math.min(...col);
+      const hi = Math.max(...col);
+      const [a, b] = col.indexOf(lo) <= col.indexOf(hi) ? [lo, hi] : [hi, lo];
+      expected.push(c + 0.5, -a);
+      if (b !== a) expected.push(c + 0.5, -b);
+    }
+    assert.deepEqual([...out], [...Float32Array.from(expected)]);
+  });
+});
+
+describe('curve stroke width', () => {
+  it('is a hairline only for a curve with more points than pixel columns', () => {
+    assert.equal(curveLineWidth(new Float32Array(2 * 100), 100), CURVE_LINE_PX);
+    assert.equal(curveLineWidth(new Float32Array(2 * 101), 100), 1);
+    const short = timelinePlan(input(), 500, 200);
+    assert.ok(short.curves.every((c) => c.lineWidth === CURVE_LINE_PX));
+    // 10 minutes at 60 fps on a 500-pixel timeline: decimated to each column's extremes.
+    const frames = 36_000;
+    const t = Float64Array.from({ length: frames }, (_, i) => i / 60);
+    const wobble = t.map((x) => Math.sin(x * 9));
+    const long = timelinePlan(
+      input({ duration_s: 600, curves: { t_s: t, jaw: wobble, flare: wobble, edges: wobble, corners: wobble } }),
+      500,
+      200,
+    );
+    assert.ok(long.curves.every((c) => c.lineWidth === 1 && c.points.length / 2 <= 2 * long.area.width + 2));
   });
 });

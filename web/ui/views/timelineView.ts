@@ -83,7 +83,7 @@ export interface TimelinePlan {
   /** y of the value 0 in the curves lane. */
   zeroY: number;
   closures: { x: number; width: number }[];
-  curves: { name: ParamName; color: string; points: Float32Array }[];
+  curves: { name: ParamName; color: string; points: Float32Array; lineWidth: number }[];
   playheadX: number | null;
 }
 
@@ -117,7 +117,18 @@ export function decimateCurve(
   toY: (v: number) => number,
 ): Float32Array {
   const n = Math.min(t_s.length, values.length);
-  const out: number[] = [];
+  // Grown by doubling; a column gives at most four numbers.
+  let out = new Float32Array(Math.min(4 * n, 4096));
+  let len = 0;
+  const push = (x: number, y: number) => {
+    if (len + 2 > out.length) {
+      const grown = new Float32Array(Math.max(2 * out.length, len + 2));
+      grown.set(out.subarray(0, len));
+      out = grown;
+    }
+    out[len++] = x;
+    out[len++] = y;
+  };
   let col = NaN;
   let lo = 0;
   let hi = 0;
@@ -125,9 +136,10 @@ export function decimateCurve(
   let hiAt = 0;
   const flush = () => {
     if (Number.isNaN(col)) return;
-    const [a, b] = loAt <= hiAt ? [lo, hi] : [hi, lo];
-    out.push(col + 0.5, toY(a));
-    if (b !== a) out.push(col + 0.5, toY(b));
+    const a = loAt <= hiAt ? lo : hi;
+    const b = loAt <= hiAt ? hi : lo;
+    push(col + 0.5, toY(a));
+    if (b !== a) push(col + 0.5, toY(b));
   };
   for (let i = 0; i < n; i++) {
     const v = values[i]!;
@@ -150,7 +162,20 @@ export function decimateCurve(
     }
   }
   flush();
-  return Float32Array.from(out);
+  return out.slice(0, len);
+}
+
+/** Stroke width of a curve, CSS pixels; a curve denser than one point per pixel column is a hairline. */
+export const CURVE_LINE_PX = 1.5;
+
+/**
+ * Width to stroke a curve of `points` (interleaved x, y) across `columns` pixel columns: a
+ * decimated curve (more points than columns) zigzags between each column's extremes, which
+ * reads as a band either way, and a wide stroke of such a path costs the rasteriser hundreds
+ * of milliseconds (its joins overlap); a one-pixel hairline costs a few.
+ */
+export function curveLineWidth(points: Float32Array, columns: number): number {
+  return points.length / 2 > columns ? 1 : CURVE_LINE_PX;
 }
 
 export function timelinePlan(input: TimelineInput, width: number, height: number, margins = TIMELINE_MARGINS): TimelinePlan {
@@ -223,7 +248,8 @@ export function timelinePlan(input: TimelineInput, width: number, height: number
   const curves: TimelinePlan['curves'] = [];
   if (input.curves) {
     for (const name of PARAMS) {
-      curves.push({ name, color: PARAM_COLORS[name], points: decimateCurve(input.curves.t_s, input.curves[name], toX, toV) });
+      const points = decimateCurve(input.curves.t_s, input.curves[name], toX, toV);
+      curves.push({ name, color: PARAM_COLORS[name], points, lineWidth: curveLineWidth(points, area.width) });
     }
   }
 
