@@ -2,25 +2,33 @@
 // fixture): /aa/ opens the mouth and the readout tracks the CLI's values for that fixture (the
 // CLI on the very samples the page captured, through a CLI-trained model of the same voice);
 // latency from a sample entering the worklet to the frame that shows it, and dropped quanta
-// over a run (LIPSURF_LIVE_RUN_S seconds, 12 by default), are printed; permission denied and
-// an unplugged device give a message and a Retry; "Record take" hands a take to the Animate page.
+// over a run (LIPSURF_LIVE_RUN_S seconds, 12 by default), are printed (the 5-minute run is
+// tests/bench/live.bench.ts); permission denied, no microphone and a device unplugged
+// mid-session (its audio service killed) give a message and a Retry, and the rest of the page
+// keeps working; "Record take" hands a take to the Animate page.
 
 import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { cpus, loadavg, tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { expect, test } from '@playwright/test';
-import { cli, launchWithMic, openPage, profileDir, SOUNDS, soundFixture, writeTemp } from './voice-support.ts';
+import {
+  cli,
+  hasAudioInput,
+  launchWithMic,
+  launchWithoutMic,
+  openPage,
+  profileDir,
+  SOUNDS,
+  soundFixture,
+  unplugMicrophone,
+  writeTemp,
+} from './voice-support.ts';
 
 const RUN_S = Number(process.env['LIPSURF_LIVE_RUN_S'] || 12);
 
 function median(v: number[]): number {
   const s = [...v].sort((a, b) => a - b);
   return s[Math.floor(s.length / 2)]!;
-}
-
-function pct(v: number[], q: number): number {
-  const s = [...v].sort((a, b) => a - b);
-  return s[Math.min(s.length - 1, Math.floor(q * s.length))]!;
 }
 
 test('live /aa/: the mouth opens, tracks the CLI, and the latency and dropped quanta are measured', async ({ baseURL }) => {
@@ -45,22 +53,26 @@ test('live /aa/: the mouth opens, tracks the CLI, and the latency and dropped qu
       .poll(async () => Number(await page.locator('#readout').getAttribute('data-jaw')), { timeout: 10_000 })
       .toBeGreaterThan(0.3);
     await page.waitForTimeout(RUN_S * 1000);
-    const { latencies, frames, dropped } = await page.evaluate(() => ({
-      latencies: window.__lipsurfLive!.latencies_ms(),
+    const { latency, frames, dropped } = await page.evaluate(() => ({
+      latency: window.__lipsurfLive!.latencySummary(),
       frames: window.__lipsurfLive!.frameIntervals_ms(),
       dropped: window.__lipsurfLive!.dropped(),
     }));
     const frame = median(frames);
     console.log(
-      `live latency sample→drawn frame: median ${median(latencies).toFixed(1)} ms, 95 % ${pct(latencies, 0.95).toFixed(1)} ms, ` +
-        `max ${Math.max(...latencies).toFixed(1)} ms over ${latencies.length} pulses; display frame ${frame.toFixed(1)} ms ` +
-        `(headless Chromium, fake capture device, shared busy cores)`,
+      `live latency sample→drawn frame: median ${latency.median_ms.toFixed(1)} ms, 95 % ${latency.p95_ms.toFixed(1)} ms, ` +
+        `max ${latency.max_ms.toFixed(1)} ms over ${latency.count} pulses; display frame ${frame.toFixed(1)} ms ` +
+        `(headless Chromium, fake capture device, load ${loadavg()[0]!.toFixed(1)} on ${cpus().length} cores)`,
     );
     console.log(
       `dropped quanta: ${dropped.dropped} of ${dropped.quanta} in a ${RUN_S} s run ` +
-        `(${dropped.skipped} missed by the audio thread, ${dropped.overwritten} overwritten before the worker read them)`,
+        `(${dropped.skipped} missed by the audio thread, ${dropped.overwritten} overwritten before the worker read them; ` +
+        `worklet ring backlog at most ${dropped.maxBacklog} of ${dropped.ringQuanta} quanta)`,
     );
-    expect(latencies.length).toBeGreaterThan(50);
+    expect(latency.count).toBeGreaterThan(50);
+    // The worker reading the ring in time is ours (the audio thread missing deadlines on a
+    // loaded machine is the browser's): the 10 s ring must never have filled.
+    expect(dropped.overwritten).toBe(0);
     await expect(page.getByTestId('latency')).toContainText('median');
 
     // Record a take; while it records, the live values; then the CLI on the very samples taken.
@@ -112,7 +124,7 @@ test('live /aa/: the mouth opens, tracks the CLI, and the latency and dropped qu
   }
 });
 
-test('the microphone is asked for only on a click, its tracks stop on leaving; unplugged: a message and a Retry', async ({ baseURL }) => {
+test('the microphone is asked for only on a click, its tracks stop on leaving; unplugged mid-session: a message and a Retry', async ({ baseURL }) => {
   const profile = profileDir();
   const context = await launchWithMic(profile.dir, baseURL!, soundFixture('aa'));
   try {
@@ -143,9 +155,18 @@ test('the microphone is asked for only on a click, its tracks stop on leaving; u
     await expect(app).toHaveAttribute('data-state', 'idle', { timeout: 20_000 });
     await page.getByRole('button', { name: 'Start microphone' }).click();
     await expect(app).toHaveAttribute('data-mic', 'on');
-    await page.evaluate(() => window.__lipsurfLive!.unplug());
-    await expect(page.getByRole('alert')).toContainText('disconnected');
+    await expect
+      .poll(async () => Number(await page.locator('#readout').getAttribute('data-jaw')), { timeout: 10_000 })
+      .toBeGreaterThan(0.2);
+    // Unplugged from outside the page: the browser's audio service dies, the track ends.
+    unplugMicrophone(profile.dir);
+    await expect(page.getByRole('alert')).toContainText('The microphone was disconnected');
     await expect(app).toHaveAttribute('data-mic', 'unplugged');
+    expect(await page.evaluate(() => window.__lipsurfLive!.trackStates())).toEqual(['ended']);
+    await expect(page.getByRole('button', { name: 'Stop microphone' })).toBeDisabled();
+    // Nothing else broke: the model list and the plane still answer.
+    await page.getByLabel('Model').selectOption('builtin');
+    await expect(page.getByRole('button', { name: 'Start microphone' })).toBeEnabled();
     await page.getByRole('button', { name: 'Retry' }).click();
     await expect(app).toHaveAttribute('data-mic', 'on');
     await expect
@@ -171,6 +192,28 @@ test('permission denied: a clear message and a Retry, nothing else breaks', asyn
     await expect(page.getByRole('button', { name: 'Start microphone' })).toBeEnabled();
     await page.getByRole('button', { name: 'Retry' }).click();
     await expect(page.getByRole('alert')).toContainText('Microphone access was denied');
+  } finally {
+    await context.close();
+    profile.remove();
+  }
+});
+
+test('no microphone: a clear message and a Retry, nothing else breaks', async ({ baseURL }) => {
+  const profile = profileDir();
+  const context = await launchWithoutMic(profile.dir, baseURL!);
+  try {
+    const page = await openPage(context, '/live.html');
+    test.skip(await hasAudioInput(page), 'this machine has a capture device, so "no microphone" cannot be shown here');
+    await page.getByRole('button', { name: 'Start microphone' }).click();
+    await expect(page.getByRole('alert')).toContainText('No microphone was found');
+    await expect(page.locator('#app')).toHaveAttribute('data-mic', 'none');
+    await expect(page.getByRole('button', { name: 'Retry' })).toBeVisible();
+    await expect(page.getByRole('button', { name: 'Stop microphone' })).toBeDisabled();
+    await page.getByLabel('Model').selectOption('builtin');
+    await expect(page.getByRole('button', { name: 'Start microphone' })).toBeEnabled();
+    await page.getByRole('button', { name: 'Retry' }).click();
+    await expect(page.locator('#app')).toHaveAttribute('data-mic', 'none');
+    await expect(page.getByRole('alert')).toContainText('No microphone was found');
   } finally {
     await context.close();
     profile.remove();

@@ -9,7 +9,19 @@ import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { expect, test } from '@playwright/test';
-import { cli, expectClose, launchWithMic, openPage, profileDir, SOUNDS, soundFixture, writeTemp } from './voice-support.ts';
+import {
+  cli,
+  expectClose,
+  hasAudioInput,
+  launchWithMic,
+  launchWithoutMic,
+  openPage,
+  profileDir,
+  SOUNDS,
+  soundFixture,
+  unplugMicrophone,
+  writeTemp,
+} from './voice-support.ts';
 import type { TimelineDocument } from './support.ts';
 
 type Pulses = TimelineDocument['pulses'] & { jaw: number; flare: number; edges: number; corners: number }[];
@@ -92,5 +104,56 @@ test('eight sounds recorded from the microphone become a saved model equal to th
   } finally {
     profile.remove();
     rmSync(work, { recursive: true, force: true });
+  }
+});
+
+test('no microphone, and the microphone unplugged mid-take: a message and a Retry; the session goes on', async ({ baseURL }) => {
+  test.setTimeout(60_000);
+  const profile = profileDir();
+  try {
+    const none = await launchWithoutMic(profile.dir, baseURL!);
+    try {
+      const page = await openPage(none, '/train.html');
+      test.skip(await hasAudioInput(page), 'this machine has a capture device, so "no microphone" cannot be shown here');
+      await page.getByRole('button', { name: 'Record aa (calm)', exact: true }).click();
+      await expect(page.getByRole('alert')).toContainText('No microphone was found');
+      await expect(page.locator('#app')).toHaveAttribute('data-mic', 'none');
+      await expect(page.getByRole('button', { name: 'Retry' })).toBeVisible();
+      await expect(page.getByRole('button', { name: 'Record ee (team)', exact: true })).toBeEnabled();
+      await expect(page.locator('#app')).toHaveAttribute('data-takes', '0');
+    } finally {
+      await none.close();
+    }
+
+    // A take of aa, then the device is pulled (its audio service killed) while ee records.
+    const context = await launchWithMic(profile.dir, baseURL!, soundFixture('aa'));
+    try {
+      const page = await openPage(context, '/train.html?take_s=4');
+      const app = page.locator('#app');
+      await page.getByRole('button', { name: 'Record aa (calm)', exact: true }).click();
+      await expect(app).toHaveAttribute('data-takes', '1', { timeout: 15_000 });
+      await page.getByRole('button', { name: 'Record ee (team)', exact: true }).click();
+      await expect(app).toHaveAttribute('data-state', 'recording');
+      await page.waitForTimeout(300);
+      unplugMicrophone(profile.dir);
+      await expect(page.getByRole('alert')).toContainText('The microphone was disconnected');
+      await expect(app).toHaveAttribute('data-mic', 'unplugged');
+      // The take in progress ends (kept, short, or refused in words); nothing is left recording.
+      await expect(app).toHaveAttribute('data-state', 'idle', { timeout: 10_000 });
+      await expect(page.getByRole('button', { name: 'Record ee (team)', exact: true })).toBeEnabled();
+      const after = Number(await app.getAttribute('data-takes'));
+      expect(after).toBeGreaterThanOrEqual(1);
+      await expect(page.locator('#sounds li[data-sound="aa"]')).toHaveAttribute('data-usable', '1');
+      await page.getByRole('button', { name: 'Retry' }).click();
+      await expect(app).toHaveAttribute('data-mic', 'on');
+      await expect(page.getByRole('alert')).toBeHidden();
+      await page.getByRole('button', { name: 'Record aa (calm)', exact: true }).click();
+      await expect(app).toHaveAttribute('data-takes', String(after + 1), { timeout: 15_000 });
+      await expect(page.locator('#sounds li[data-sound="aa"]')).toHaveAttribute('data-usable', '2');
+    } finally {
+      await context.close();
+    }
+  } finally {
+    profile.remove();
   }
 });

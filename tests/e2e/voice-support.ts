@@ -3,7 +3,7 @@
 // persistent profile so IndexedDB survives from one launch to the next.
 
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { chromium, expect, type BrowserContext, type Page } from '@playwright/test';
@@ -50,6 +50,52 @@ export async function launchWithMic(
     args,
     baseURL,
   });
+}
+
+/**
+ * A browser with no capture device at all: without the fake-device flag Chromium looks for
+ * real ones, and a container or a server has none, so getUserMedia fails with NotFoundError
+ * as on a computer with no microphone. The prompt is still accepted (fake UI), so the failure
+ * is the device's, not the permission's. `hasAudioInput` tells whether this machine has one.
+ */
+export async function launchWithoutMic(profile: string, baseURL: string): Promise<BrowserContext> {
+  return chromium.launchPersistentContext(profile, {
+    executablePath: chromiumPath,
+    headless: true,
+    args: [...CHROMIUM_ARGS, '--use-fake-ui-for-media-stream'],
+    baseURL,
+  });
+}
+
+export async function hasAudioInput(page: Page): Promise<boolean> {
+  return page.evaluate(async () => (await navigator.mediaDevices.enumerateDevices()).some((d) => d.kind === 'audioinput'));
+}
+
+/**
+ * Unplugs the microphone from outside the page: kills (by its process id) the audio service
+ * process of the Chromium whose profile is `profile`. Every capture stream of that browser
+ * fails as when a USB microphone is pulled, and its tracks end ('ended' fires, readyState
+ * 'ended'); the browser starts the service again when a page next asks for a microphone.
+ * Returns the id killed.
+ */
+export function unplugMicrophone(profile: string): number {
+  const victims: number[] = [];
+  for (const entry of readdirSync('/proc')) {
+    if (!/^\d+$/.test(entry)) continue;
+    let command: string;
+    try {
+      // Chromium rewrites its process title, so the arguments may be one space-separated string.
+      command = ` ${readFileSync(`/proc/${entry}/cmdline`, 'utf8').replaceAll('\0', ' ')} `;
+    } catch {
+      continue; // the process ended meanwhile
+    }
+    if (command.includes(` --user-data-dir=${profile} `) && command.includes(' --utility-sub-type=audio.mojom.AudioService ')) {
+      victims.push(Number(entry));
+    }
+  }
+  if (victims.length !== 1) throw new Error(`expected one audio service of the browser on ${profile}, found ${victims.length}`);
+  process.kill(victims[0]!, 'SIGKILL');
+  return victims[0]!;
 }
 
 export async function openPage(context: BrowserContext, path: string): Promise<Page> {

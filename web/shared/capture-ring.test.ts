@@ -4,13 +4,19 @@ import { CaptureRing, QUANTUM_FRAMES, type CaptureBlock, type CapturePort } from
 
 /** A reader that keeps what it gets; `hold` buffers are kept before any is given back. */
 function reader() {
-  const got: { startFrame: number; enteredAt_s: number; samples: number[]; buffer: Float32Array }[] = [];
+  const got: { startFrame: number; frames: number; enteredAt_s: number; samples: number[]; buffer: Float32Array }[] = [];
   const stats: unknown[] = [];
   const port: CapturePort = {
     postMessage(m: unknown) {
       const b = m as CaptureBlock | { type: 'stats' };
       if (b.type === 'samples') {
-        got.push({ startFrame: b.startFrame, enteredAt_s: b.enteredAt_s, samples: [...b.samples], buffer: b.samples });
+        got.push({
+          startFrame: b.startFrame,
+          frames: b.frames,
+          enteredAt_s: b.enteredAt_s,
+          samples: [...b.samples.subarray(0, b.frames)],
+          buffer: b.samples,
+        });
       } else stats.push({ ...b });
     },
   };
@@ -52,6 +58,48 @@ describe('CaptureRing', () => {
     assert.equal(ring.counters.droppedQuanta, 0);
   });
 
+  it('after a stall, sends the whole backlog in as few blocks as the buffers hold, in order and stamped', () => {
+    const r = reader();
+    const ring = new CaptureRing(r.port, { ...options, ringQuanta: 64, poolBlocks: 2, blockQuanta: 4 });
+    for (let q = 0; q < 12; q++) ring.process(quantum(q * QUANTUM_FRAMES), q * QUANTUM_FRAMES, q * 0.01);
+    // A reader keeping up gets one quantum per block; stalled, the pool (2) runs dry.
+    assert.deepEqual(r.got.map((g) => g.frames), [QUANTUM_FRAMES, QUANTUM_FRAMES]);
+    assert.equal(ring.counters.backlogQuanta, 10);
+    assert.equal(ring.counters.maxBacklogQuanta, 10);
+    ring.giveBack(r.got[0]!.buffer);
+    ring.giveBack(r.got[1]!.buffer);
+    assert.deepEqual(r.got.map((g) => g.frames / QUANTUM_FRAMES), [1, 1, 4, 4]);
+    assert.equal(r.got[2]!.startFrame, 2 * QUANTUM_FRAMES);
+    // The block's last quantum (5) entered at 0.05 s: 6 quanta before the newest (11, at 0.11 s).
+    assert.ok(Math.abs(r.got[2]!.enteredAt_s - (0.11 - (6 * QUANTUM_FRAMES) / 48_000)) < 1e-12);
+    ring.giveBack(r.got[2]!.buffer);
+    ring.giveBack(r.got[3]!.buffer);
+    assert.deepEqual(r.got.map((g) => g.frames / QUANTUM_FRAMES), [1, 1, 4, 4, 2]);
+    assert.ok(Math.abs(r.got[4]!.enteredAt_s - 0.11) < 1e-12);
+    assert.equal(ring.counters.backlogQuanta, 0);
+    const all = r.got.flatMap((g) => g.samples);
+    assert.deepEqual(all, Array.from({ length: 12 * QUANTUM_FRAMES }, (_, i) => i));
+    assert.equal(ring.counters.droppedQuanta, 0);
+  });
+
+  it('copies a backlog that wraps around the end of the ring in order', () => {
+    const r = reader();
+    const ring = new CaptureRing(r.port, { ...options, ringQuanta: 6, poolBlocks: 1, blockQuanta: 4 });
+    let q = 0;
+    const step = () => {
+      ring.process(quantum(q * QUANTUM_FRAMES), q * QUANTUM_FRAMES, q * 0.01);
+      q++;
+    };
+    // Quantum 0 out at once; 1..4 wait, then 5..7 (ring slots 5, 0, 1) after the buffer comes back.
+    for (let k = 0; k < 5; k++) step();
+    ring.giveBack(r.got[0]!.buffer);
+    for (let k = 0; k < 3; k++) step();
+    ring.giveBack(r.got[1]!.buffer);
+    assert.deepEqual(r.got.map((g) => g.frames / QUANTUM_FRAMES), [1, 4, 3]);
+    assert.deepEqual(r.got[2]!.samples, Array.from({ length: 3 * QUANTUM_FRAMES }, (_, i) => 5 * QUANTUM_FRAMES + i));
+    assert.equal(ring.counters.droppedQuanta, 0);
+  });
+
   it('counts overwritten and skipped quanta as dropped', () => {
     const r = reader();
     const ring = new CaptureRing(r.port, options);
@@ -77,7 +125,7 @@ describe('CaptureRing', () => {
         if (b.type === 'samples') buffers.push(b.samples);
       },
     };
-    const timed = new CaptureRing(capture, { ...options, ringQuanta: 512, poolBlocks: 64 });
+    const timed = new CaptureRing(capture, { ...options, ringQuanta: 3750, poolBlocks: 32, blockQuanta: 32 });
     const n = 200_000;
     const t0 = performance.now();
     for (let q = 0; q < n; q++) {

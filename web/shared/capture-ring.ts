@@ -1,11 +1,14 @@
 // The capture worklet's buffering, kept free of worklet globals so it can be tested and timed
 // in Node.
 //
-// Each render quantum is mixed to mono into a preallocated ring. Whole blocks leave the ring
-// in buffers from a fixed pool: a buffer is transferred to the reader with its message and the
-// reader transfers it back when done, so process() never allocates sample storage. When the
-// reader falls behind and the ring is full, the oldest quanta are overwritten and counted as
-// dropped; quanta the audio thread itself skipped (a gap in the frame counter) count too.
+// Each render quantum is mixed to mono into a preallocated ring. Samples leave the ring in
+// buffers from a fixed pool: a buffer is transferred to the reader with its message and the
+// reader transfers it back when done, so process() never allocates sample storage. A message
+// carries everything waiting in the ring, up to one buffer: one quantum while the reader keeps
+// up (the lowest latency), the whole backlog in a few messages after the reader stalled and
+// the pool ran dry (so it catches up in a few wake-ups, not hundreds). Only when the reader
+// stalls longer than the ring holds are the oldest quanta overwritten, counted as dropped;
+// quanta the audio thread itself skipped (a gap in the frame counter) count too.
 
 /** Frames in one render quantum (Web Audio fixes it at 128). */
 export const QUANTUM_FRAMES = 128;
@@ -13,8 +16,13 @@ export const QUANTUM_FRAMES = 128;
 /** A block of captured samples on its way to the reader (the object itself is reused). */
 export interface CaptureBlock {
   type: 'samples';
-  /** Mono samples; the buffer is transferred and must be sent back with a 'return' message. */
+  /**
+   * Mono samples in `samples[0..frames)`; the buffer (always the pool's full size) is
+   * transferred and must be sent back with a 'return' message.
+   */
   samples: Float32Array;
+  /** Samples of this block: a whole number of quanta, at most the buffer's length. */
+  frames: number;
   /** Stream frame index of samples[0] (0 = the first frame captured). */
   startFrame: number;
   /**
@@ -37,6 +45,11 @@ export interface CaptureStats {
   skippedQuanta: number;
   /** Blocks handed to the reader. */
   blocksSent: number;
+  /** Quanta waiting in the ring for a free buffer now, and at most so far (how close it came to overwriting). */
+  backlogQuanta: number;
+  maxBacklogQuanta: number;
+  /** Quanta the ring holds. */
+  ringQuanta: number;
 }
 
 /** The reader's half: gives a buffer back to the pool. */
@@ -51,10 +64,11 @@ export interface CapturePort {
   postMessage(message: unknown, transfer?: ArrayBuffer[]): void;
 }
 
-/** How many quanta the ring holds, blocks in the pool, and quanta per block. */
+/** How many quanta the ring holds, buffers in the pool, and quanta one buffer holds. */
 export interface CaptureRingOptions {
   ringQuanta: number;
   poolBlocks: number;
+  /** The most quanta one message carries (a buffer's size). */
   blockQuanta: number;
   sampleRateHz: number;
   /** Quanta between two stats messages. */
@@ -78,6 +92,9 @@ export class CaptureRing {
     overwrittenQuanta: 0,
     skippedQuanta: 0,
     blocksSent: 0,
+    backlogQuanta: 0,
+    maxBacklogQuanta: 0,
+    ringQuanta: 0,
   };
   /** Frames written into the ring, and frames handed to the reader (or dropped). */
   private written = 0;
@@ -98,7 +115,15 @@ export class CaptureRing {
     this.ring = new Float32Array(this.ringFrames);
     this.pool = Array.from({ length: poolBlocks }, () => new Float32Array(this.blockFrames));
     this.free = poolBlocks;
-    this.block = { type: 'samples', samples: this.pool[0]!, startFrame: 0, enteredAt_s: 0, sampleRateHz: options.sampleRateHz };
+    this.stats.ringQuanta = ringQuanta;
+    this.block = {
+      type: 'samples',
+      samples: this.pool[0]!,
+      frames: 0,
+      startFrame: 0,
+      enteredAt_s: 0,
+      sampleRateHz: options.sampleRateHz,
+    };
   }
 
   /** Counters so far (for tests; the reader gets them as 'stats' messages). */
@@ -163,24 +188,29 @@ export class CaptureRing {
   }
 
   private flush(): void {
-    while (this.written - this.sent >= this.blockFrames && this.free > 0) {
+    const ring = this.ring;
+    const size = this.ringFrames;
+    while (this.written - this.sent >= QUANTUM_FRAMES && this.free > 0) {
       const buffer = this.pool[--this.free]!;
-      const ring = this.ring;
-      const size = this.ringFrames;
-      let from = this.sent % size;
-      for (let i = 0; i < buffer.length; i++) {
-        buffer[i] = ring[from]!;
-        if (++from === size) from = 0;
-      }
+      const frames = Math.min(this.written - this.sent, this.blockFrames);
+      // Two straight runs (before and after the ring's end) instead of a wrap test per sample.
+      const from = this.sent % size;
+      const first = Math.min(frames, size - from);
+      for (let i = 0; i < first; i++) buffer[i] = ring[from + i]!;
+      for (let i = first; i < frames; i++) buffer[i] = ring[i - first]!;
       const b = this.block;
       b.samples = buffer;
+      b.frames = frames;
       b.startFrame = this.sent;
-      // The block's last quantum entered `written - (sent + block)` frames before the newest one.
-      b.enteredAt_s = this.enteredAt_s - (this.written - this.sent - this.blockFrames) / this.options.sampleRateHz;
+      // The block's last quantum entered `written - (sent + frames)` frames before the newest one.
+      b.enteredAt_s = this.enteredAt_s - (this.written - this.sent - frames) / this.options.sampleRateHz;
       this.transfer[0] = buffer.buffer as ArrayBuffer;
-      this.sent += this.blockFrames;
+      this.sent += frames;
       this.stats.blocksSent++;
       this.port.postMessage(b, this.transfer);
     }
+    const backlog = (this.written - this.sent) / QUANTUM_FRAMES;
+    this.stats.backlogQuanta = backlog;
+    if (backlog > this.stats.maxBacklogQuanta) this.stats.maxBacklogQuanta = backlog;
   }
 }

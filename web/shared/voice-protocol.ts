@@ -122,6 +122,10 @@ export type FromVoiceWorker =
       overwrittenQuanta: number;
       skippedQuanta: number;
       blocksSent: number;
+      /** Quanta waiting in the worklet's ring now, the most so far, and what the ring holds. */
+      backlogQuanta: number;
+      maxBacklogQuanta: number;
+      ringQuanta: number;
       rowsOverflowed: number;
     }
   /** A recording ended: its samples, and its analysis as a take when it was recorded for a sound. */
@@ -134,7 +138,16 @@ export type FromVoiceWorker =
       take: TakeSummary | null;
     }
   | { type: 'take'; id: number; take: TakeSummary }
-  | { type: 'trained'; id: number; modelJson: string; report: TrainReportJson; reportText: string; build_ms: number }
+  | {
+      type: 'trained';
+      id: number;
+      modelJson: string;
+      report: TrainReportJson;
+      reportText: string;
+      build_ms: number;
+      /** How long the worker's start-up warm-up took (NaN while it has not run). */
+      warmUp_ms: number;
+    }
   | { type: 'validated'; id: number; ok: true; name: string; json: string }
   | { type: 'validated'; id: number; ok: false; message: string }
   | { type: 'model-view'; id: number; view: ModelViewColumns }

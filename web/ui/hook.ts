@@ -39,12 +39,22 @@ export interface LipsurfModelsHook {
 
 /** The Live page: latency and frame timing, capture health, the mouth history. */
 export interface LipsurfLiveHook {
+  /** The newest latencies (sample entering the worklet → the frame drawing it), ms. */
   latencies_ms(): number[];
+  /** Every latency of the session since Start, from a 0.1 ms histogram (max exact). */
+  latencySummary(): { count: number; median_ms: number; p95_ms: number; max_ms: number };
   frameIntervals_ms(): number[];
-  dropped(): { quanta: number; dropped: number; overwritten: number; skipped: number };
+  /** Capture health: quanta seen, lost (overwritten + skipped), and the worklet ring's backlog now, at most, and its size. */
+  dropped(): {
+    quanta: number;
+    dropped: number;
+    overwritten: number;
+    skipped: number;
+    backlog: number;
+    maxBacklog: number;
+    ringQuanta: number;
+  };
   history(): { t_s: number; raw: number[]; smoothed: number[] }[];
-  /** Fires the track's 'ended' event, as an unplugged device does. */
-  unplug(): void;
   /** readyState of every track of the stream opened last ('ended' once stopped). */
   trackStates(): string[];
 }

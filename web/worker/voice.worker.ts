@@ -52,6 +52,64 @@ const ready = init({ module_or_path: new URL('../pkg/lipsurf_wasm_bg.wasm', impo
   a.free();
 });
 
+/** Formants (Hz) of the synthetic vowels the warm-up trains on. */
+const WARM_VOWELS: [string, number, number, number][] = [
+  ['aa', 730, 1090, 2440],
+  ['ee', 270, 2290, 3010],
+  ['oo', 300, 870, 2240],
+];
+const WARM_RATE_HZ = 48_000;
+
+/** A second of a synthetic vowel: a 120 Hz pulse train through three formant resonators. */
+function syntheticVowel(formants: number[], seconds: number): Float32Array {
+  const n = Math.round(seconds * WARM_RATE_HZ);
+  let x = new Float32Array(n);
+  const period = WARM_RATE_HZ / 120;
+  for (let t = 0; t < n; t += period) x[Math.floor(t)] = 1;
+  for (const f of formants) {
+    const r = Math.exp((-Math.PI * 90) / WARM_RATE_HZ);
+    const a1 = 2 * r * Math.cos((2 * Math.PI * f) / WARM_RATE_HZ);
+    const a2 = -r * r;
+    const y = new Float32Array(n);
+    for (let i = 0; i < n; i++) y[i] = x[i]! + a1 * (y[i - 1] ?? 0) + a2 * (y[i - 2] ?? 0);
+    x = y;
+  }
+  let peak = 0;
+  for (const v of x) peak = Math.max(peak, Math.abs(v));
+  for (let i = 0; i < n; i++) x[i] = (0.3 * x[i]!) / peak;
+  return x;
+}
+
+/**
+ * Runs the live pipeline and a whole training once on synthetic vowels, right after start-up
+ * while the page waits for the speaker: WebAssembly functions are compiled on their first
+ * call, so without this the first microphone blocks and the first model build pay for it
+ * (a first build of 31–122 ms against a median of 5–30 ms on a loaded machine). The results
+ * are thrown away; the time it took is kept for the page's figures.
+ */
+let warmUp_ms = NaN;
+function warmUp(): void {
+  const t0 = performance.now();
+  const live = new LiveVoice(undefined, WARM_RATE_HZ, undefined);
+  const rows = new Float64Array(live_max_pulses_per_call() * LIVE_FIELDS);
+  const mouth = new Float32Array(4);
+  const warmTrainer = new Trainer('warm-up');
+  try {
+    for (const [sound, ...formants] of WARM_VOWELS) {
+      const x = syntheticVowel(formants, 0.8);
+      if (sound === 'aa') for (let i = 0; i + 128 <= x.length; i += 128) live.push(x.subarray(i, i + 128), rows, mouth);
+      warmTrainer.add_take(sound, x, WARM_RATE_HZ, 'warm-up').free();
+    }
+    warmTrainer.build('warm-up').free();
+  } catch {
+    // A warm-up that the trainer refuses has still compiled what it ran.
+  } finally {
+    live.free();
+    warmTrainer.free();
+  }
+  warmUp_ms = performance.now() - t0;
+}
+
 interface Recording {
   id: number;
   buffer: Float32Array;
@@ -131,6 +189,9 @@ function openStream(port: MessagePort, rateHz: number, modelJson: string | null)
         overwrittenQuanta: m.overwrittenQuanta,
         skippedQuanta: m.skippedQuanta,
         blocksSent: m.blocksSent,
+        backlogQuanta: m.backlogQuanta,
+        maxBacklogQuanta: m.maxBacklogQuanta,
+        ringQuanta: m.ringQuanta,
         rowsOverflowed: s.live.overflowed,
       });
     }
@@ -153,19 +214,27 @@ function blockLevelDbfs(x: Float32Array): number {
 }
 
 function onBlock(s: Stream, block: CaptureBlock): void {
-  const x = block.samples;
+  // A block after a stall carries several quanta in the front of its buffer.
+  const x = block.frames === block.samples.length ? block.samples : block.samples.subarray(0, block.frames);
   const n = s.live.push(x, s.rows, s.mouth);
   const level = blockLevelDbfs(x);
   s.levelDbfs = Math.max(s.levelDbfs, level);
   s.blockEnteredAt_s = block.enteredAt_s;
   // Entry time of the sample that completed each pulse: quanta advance the context clock by
-  // 128 frames each, so it is the newest quantum's time minus the quanta between them.
+  // 128 frames each, so it is the newest quantum's time minus the quanta between them. The
+  // pulse's end is placed from the end of the input so far (LiveVoice's clock), which stays
+  // right when quanta were lost before this block.
   const blockEnd = block.startFrame + x.length;
+  const streamEnd_s = s.live.time_s;
+  const rows = s.rows;
+  const pending = s.pending;
   for (let i = 0; i < n && s.pendingCount < s.pendingEntered.length; i++) {
-    const row = s.rows.subarray(i * LIVE_FIELDS, (i + 1) * LIVE_FIELDS);
-    const lastFrame = Math.min(blockEnd - 1, Math.ceil((row[0]! + row[1]!) * s.rateHz) - 1);
+    const r = i * LIVE_FIELDS;
+    const framesAfter = Math.max(0, Math.floor((streamEnd_s - rows[r]! - rows[r + 1]!) * s.rateHz));
+    const lastFrame = Math.max(block.startFrame, blockEnd - 1 - framesAfter);
     const quantaBack = Math.floor((blockEnd - 1) / 128) - Math.floor(lastFrame / 128);
-    s.pending.set(row, s.pendingCount * LIVE_FIELDS);
+    const to = s.pendingCount * LIVE_FIELDS;
+    for (let k = 0; k < LIVE_FIELDS; k++) pending[to + k] = rows[r + k]!;
     s.pendingEntered[s.pendingCount] = block.enteredAt_s - (quantaBack * 128) / s.rateHz;
     s.pendingCount++;
   }
@@ -316,7 +385,15 @@ async function handle(m: ToVoiceWorker): Promise<void> {
       const result = trainer.build(m.name);
       const build_ms = performance.now() - t0;
       const report = JSON.parse(result.report_json) as TrainReportJson;
-      post({ type: 'trained', id: m.id, modelJson: result.model_json, report, reportText: result.report_text, build_ms });
+      post({
+        type: 'trained',
+        id: m.id,
+        modelJson: result.model_json,
+        report,
+        reportText: result.report_text,
+        build_ms,
+        warmUp_ms,
+      });
       result.free();
       break;
     }
@@ -351,6 +428,9 @@ self.onmessage = (event: MessageEvent<ToVoiceWorker>) => {
 };
 
 ready.then(
-  () => post({ type: 'ready' }),
+  () => {
+    post({ type: 'ready' });
+    setTimeout(warmUp, 0);
+  },
   (e: unknown) => fail(null, e),
 );

@@ -23,8 +23,11 @@ function $(id: string): HTMLElement {
   return el;
 }
 
-/** Latencies kept for the figures (the newest ones). */
+/** Latencies kept as values for the test hook (the newest ones). */
 const KEEP_LATENCIES = 4000;
+/** Every latency of the session goes into a histogram of 0.1 ms bins up to 2 s (the last bin: beyond). */
+const LATENCY_BIN_MS = 0.1;
+const LATENCY_BINS = 20_000;
 const GRID = 32;
 
 const app = $('app');
@@ -45,9 +48,13 @@ let streamTime_s = 0;
 /** Entry times of pulses received but not drawn yet. */
 const undrawn: number[] = [];
 const latencies_ms: number[] = [];
+const latencyHistogram = new Uint32Array(LATENCY_BINS);
+let latencyCount = 0;
+let latencyMax_ms = -Infinity;
 const frameIntervals_ms: number[] = [];
 let lastFrame_ms = 0;
-let dropped = { quanta: 0, dropped: 0, overwritten: 0, skipped: 0 };
+let framesSinceIntervalShown = 0;
+let dropped = { quanta: 0, dropped: 0, overwritten: 0, skipped: 0, backlog: 0, maxBacklog: 0, ringQuanta: 0 };
 /** Smoothed mouth values per pulse, for the test hook (bounded). */
 const history: { t_s: number; raw: number[]; smoothed: number[] }[] = [];
 
@@ -55,6 +62,34 @@ function percentile(v: number[], q: number): number {
   if (v.length === 0) return NaN;
   const s = [...v].sort((a, b) => a - b);
   return s[Math.min(s.length - 1, Math.floor(q * s.length))]!;
+}
+
+function addLatency(ms: number): void {
+  latencies_ms.push(ms);
+  const bin = Math.min(LATENCY_BINS - 1, Math.max(0, Math.floor(ms / LATENCY_BIN_MS)));
+  latencyHistogram[bin]!++;
+  latencyCount++;
+  if (ms > latencyMax_ms) latencyMax_ms = ms;
+}
+
+/** The latency below which a fraction `q` of the session's pulses fall (to the histogram's 0.1 ms). */
+function latencyQuantile(q: number): number {
+  if (latencyCount === 0) return NaN;
+  const rank = Math.min(latencyCount - 1, Math.floor(q * latencyCount));
+  let seen = 0;
+  for (let b = 0; b < LATENCY_BINS; b++) {
+    seen += latencyHistogram[b]!;
+    if (seen > rank) return b === LATENCY_BINS - 1 ? latencyMax_ms : (b + 0.5) * LATENCY_BIN_MS;
+  }
+  return latencyMax_ms;
+}
+
+function resetLatencies(): void {
+  undrawn.length = 0;
+  latencies_ms.length = 0;
+  latencyHistogram.fill(0);
+  latencyCount = 0;
+  latencyMax_ms = -Infinity;
 }
 
 function modelJson(): string | null {
@@ -126,8 +161,7 @@ async function start(): Promise<void> {
     );
     mic = opened;
     lastStream = opened.stream;
-    undrawn.length = 0;
-    latencies_ms.length = 0;
+    resetLatencies();
     history.length = 0;
     setRunning(true);
     app.dataset['mic'] = 'on';
@@ -194,7 +228,15 @@ voice.onLive = (m) => {
 };
 
 voice.onStats = (s) => {
-  dropped = { quanta: s.quanta, dropped: s.droppedQuanta, overwritten: s.overwrittenQuanta, skipped: s.skippedQuanta };
+  dropped = {
+    quanta: s.quanta,
+    dropped: s.droppedQuanta,
+    overwritten: s.overwrittenQuanta,
+    skipped: s.skippedQuanta,
+    backlog: s.backlogQuanta,
+    maxBacklog: s.maxBacklogQuanta,
+    ringQuanta: s.ringQuanta,
+  };
   const seconds = ((s.quanta * 128) / (mic?.sampleRateHz ?? 48000)).toFixed(0);
   $('dropped').textContent =
     `${s.droppedQuanta} of ${s.quanta} in ${seconds} s` +
@@ -216,25 +258,34 @@ function frame(now_ms: number): void {
   if (mic && undrawn.length) {
     // The frame is drawn now: stamp it with the audio clock.
     const drawnAt_s = mic.context.currentTime;
-    for (const entered of undrawn) latencies_ms.push((drawnAt_s - entered) * 1000);
+    for (const entered of undrawn) addLatency((drawnAt_s - entered) * 1000);
     undrawn.length = 0;
-    if (latencies_ms.length > KEEP_LATENCIES) latencies_ms.splice(0, latencies_ms.length - KEEP_LATENCIES);
-    const med = percentile(latencies_ms, 0.5);
-    const p95 = percentile(latencies_ms, 0.95);
-    $('latency').textContent = `median ${med.toFixed(1)} ms, 95 % ${p95.toFixed(1)} ms (${latencies_ms.length} pulses)`;
+    if (latencies_ms.length > 2 * KEEP_LATENCIES) latencies_ms.splice(0, latencies_ms.length - KEEP_LATENCIES);
+    const med = latencyQuantile(0.5);
+    const p95 = latencyQuantile(0.95);
+    $('latency').textContent = `median ${med.toFixed(1)} ms, 95 % ${p95.toFixed(1)} ms (${latencyCount} pulses)`;
     app.dataset['latencyMedianMs'] = med.toFixed(2);
   }
-  if (frameIntervals_ms.length > 10) $('frame-interval').textContent = `${percentile(frameIntervals_ms, 0.5).toFixed(1)} ms`;
+  // The median display frame, twice a second or so (it sorts the intervals).
+  if (frameIntervals_ms.length > 10 && ++framesSinceIntervalShown >= 30) {
+    framesSinceIntervalShown = 0;
+    $('frame-interval').textContent = `${percentile(frameIntervals_ms, 0.5).toFixed(1)} ms`;
+  }
   tail.draw(plane.plan, streamTime_s);
   requestAnimationFrame(frame);
 }
 
 window.__lipsurfLive = {
-  latencies_ms: () => [...latencies_ms],
+  latencies_ms: () => latencies_ms.slice(-KEEP_LATENCIES),
+  latencySummary: () => ({
+    count: latencyCount,
+    median_ms: latencyQuantile(0.5),
+    p95_ms: latencyQuantile(0.95),
+    max_ms: latencyCount ? latencyMax_ms : NaN,
+  }),
   frameIntervals_ms: () => [...frameIntervals_ms],
   dropped: () => ({ ...dropped }),
   history: () => history.map((h) => ({ ...h })),
-  unplug: () => mic?.stream.getAudioTracks().forEach((t) => t.dispatchEvent(new Event('ended'))),
   trackStates: () => lastStream?.getTracks().map((t) => t.readyState) ?? [],
 };
 

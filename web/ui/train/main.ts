@@ -416,6 +416,7 @@ async function build(): Promise<void> {
     ($('save') as HTMLButtonElement).disabled = false;
     app.dataset['build'] = 'done';
     app.dataset['buildMs'] = r.build_ms.toFixed(2);
+    app.dataset['warmUpMs'] = r.warmUp_ms.toFixed(1);
   } catch (e) {
     $('build-status').textContent = `The model could not be built: ${(e as Error).message}`;
     app.dataset['build'] = 'failed';
