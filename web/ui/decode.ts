@@ -5,6 +5,7 @@
 
 import { mixToMonoInto, readWavHeader } from '../shared/audio.ts';
 import type { AudioInput, PcmAudio } from './lipsurf.ts';
+import { decodeWavInSlices, pcmWavLayout } from './wav-pcm.ts';
 
 /** Rate used for formats whose own rate cannot be read from a header. */
 const FALLBACK_RATE_HZ = 48_000;
@@ -45,20 +46,25 @@ export async function monoInSlices(audio: AudioBuffer, sliceFrames = MIX_SLICE_F
 }
 
 /**
- * Starts reading `file`. The browser's decoder (`decodeAudioData`) checks that the file is
- * audio and decodes every format it knows, at the WAV file's own rate when known so nothing
- * is resampled twice. A WAV file also travels as itself to the worker, whose core WAV reader
+ * Starts reading `file`. A plain PCM or float WAV file is decoded for playback a slice at a
+ * time (wav-pcm.ts: decodeAudioData would take two long main-thread tasks for a long file);
+ * for anything else the browser's decoder (`decodeAudioData`) checks that the file is audio
+ * and decodes every format it knows, at the WAV file's own rate when known so nothing is
+ * resampled twice. A WAV file also travels as itself to the worker, whose core WAV reader
  * gives the CLI's samples exactly; the decoded mono samples are only made when needed.
  */
 export async function openAudio(file: File): Promise<OpenedAudio> {
   if (file.size === 0) throw new UserFacingError(`“${file.name}” is empty.`);
-  const header = readWavHeader(await file.slice(0, HEADER_BYTES).arrayBuffer());
+  const head = await file.slice(0, HEADER_BYTES).arrayBuffer();
+  const header = readWavHeader(head);
   const headerRate = header?.sampleRateHz ?? 0;
-  const rate =
-    headerRate >= CONTEXT_RATE_HZ.min && headerRate <= CONTEXT_RATE_HZ.max ? headerRate : FALLBACK_RATE_HZ;
+  const rateFits = headerRate >= CONTEXT_RATE_HZ.min && headerRate <= CONTEXT_RATE_HZ.max;
+  const rate = rateFits ? headerRate : FALLBACK_RATE_HZ;
+  // A plain PCM/float WAV file at a rate the browser decodes to as is: read in slices here.
+  const layout = rateFits ? pcmWavLayout(head, file.size) : null;
   let decoded: Promise<AudioBuffer | null> | null = null;
-  const decode = () =>
-    (decoded ??= file
+  const browserDecode = () =>
+    file
       .arrayBuffer()
       .then((bytes) => new OfflineAudioContext(1, 1, rate).decodeAudioData(bytes))
       .then(
@@ -69,7 +75,12 @@ export async function openAudio(file: File): Promise<OpenedAudio> {
           }
           return null;
         },
-      ));
+      );
+  const decode = () =>
+    (decoded ??= (layout ? decodeWavInSlices(file, layout) : Promise.resolve(null)).then(
+      (audio) => audio ?? browserDecode(),
+      () => browserDecode(),
+    ));
   const pcm = async (): Promise<PcmAudio | null> => {
     const audio = await decode();
     if (audio === null) return null;

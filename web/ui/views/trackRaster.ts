@@ -79,23 +79,36 @@ export function rasterizeTrack(input: TrackRasterInput): Uint8ClampedArray<Array
     }
   }
 
+  // The disc's pixels as offsets from its centre pixel, in the order the definition visits them.
   const r = Math.max(1, input.radius * a);
   const reach = Math.ceil(r);
-  const r2 = r * r;
+  const discX: number[] = [];
+  const discY: number[] = [];
+  for (let oy = -reach; oy <= reach; oy++) {
+    for (let ox = -reach; ox <= reach; ox++) {
+      if (ox * ox + oy * oy <= r * r) {
+        discX.push(ox);
+        discY.push(oy);
+      }
+    }
+  }
+  const discOffset = Int32Array.from(discX, (ox, k) => discY[k]! * width + ox);
+  const discLength = discOffset.length;
   for (let i = 0; i < n; i++) {
     const cx = a * pts[2 * i]! + e;
     const cy = d * pts[2 * i + 1]! + f;
     if (!(Number.isFinite(cx) && Number.isFinite(cy))) continue;
     const fx = Math.floor(cx);
     const fy = Math.floor(cy);
-    for (let oy = -reach; oy <= reach; oy++) {
-      const y = fy + oy;
-      if (y < 0 || y >= height) continue;
-      const row = y * width;
-      for (let ox = -reach; ox <= reach; ox++) {
-        const x = fx + ox;
-        if (ox * ox + oy * oy <= r2 && x >= 0 && x < width) words[row + x] = dotWord;
-      }
+    if (fx >= reach && fy >= reach && fx + reach < width && fy + reach < height) {
+      const centre = fy * width + fx;
+      for (let k = 0; k < discLength; k++) words[centre + discOffset[k]!] = dotWord;
+      continue;
+    }
+    for (let k = 0; k < discLength; k++) {
+      const x = fx + discX[k]!;
+      const y = fy + discY[k]!;
+      if (x >= 0 && y >= 0 && x < width && y < height) words[y * width + x] = dotWord;
     }
   }
   return out;
