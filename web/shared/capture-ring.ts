@@ -52,10 +52,13 @@ export interface CaptureStats {
   ringQuanta: number;
 }
 
-/** The reader's half: gives a buffer back to the pool. */
+/**
+ * The reader's half: gives buffers back to the pool, several per message (every message is
+ * work for the audio thread between two quanta, so the reader batches them).
+ */
 export interface CaptureReturn {
   type: 'return';
-  samples: Float32Array;
+  buffers: Float32Array[];
 }
 
 export type FromCapture = CaptureBlock | CaptureStats;

@@ -15,7 +15,7 @@ import init, {
   Trainer,
   type TakeAnalysis,
 } from '../pkg/lipsurf_wasm.js';
-import type { CaptureBlock, CaptureStats } from '../shared/capture-ring.ts';
+import type { CaptureBlock, CaptureReturn, CaptureStats } from '../shared/capture-ring.ts';
 import type { ModelViewColumns } from '../shared/protocol.ts';
 import { modelViewColumns } from './model-view-columns.ts';
 import {
@@ -101,13 +101,14 @@ function warmUp(): void {
       warmTrainer.add_take(sound, x, WARM_RATE_HZ, 'warm-up').free();
     }
     warmTrainer.build('warm-up').free();
-  } catch {
-    // A warm-up that the trainer refuses has still compiled what it ran.
+    warmUp_ms = performance.now() - t0;
+  } catch (e) {
+    // What ran is compiled all the same; the figure stays NaN, so the bench shows it failed.
+    console.warn(`voice worker warm-up: ${e instanceof Error ? e.message : String(e)}`);
   } finally {
     live.free();
     warmTrainer.free();
   }
-  warmUp_ms = performance.now() - t0;
 }
 
 interface Recording {
@@ -141,6 +142,8 @@ interface Stream {
   levelDbfs: number;
   blockEnteredAt_s: number;
   recording: Recording | null;
+  /** Buffers waiting to go back to the worklet (one reused message and transfer list). */
+  returning: { message: CaptureReturn; transfer: ArrayBuffer[] };
 }
 
 let stream: Stream | null = null;
@@ -170,6 +173,7 @@ function openStream(port: MessagePort, rateHz: number, modelJson: string | null)
     levelDbfs: -Infinity,
     blockEnteredAt_s: 0,
     recording: null,
+    returning: { message: { type: 'return', buffers: [] }, transfer: [] },
   };
   stream = s;
   port.onmessage = (event: MessageEvent<CaptureBlock | CaptureStats>) => {
@@ -178,8 +182,8 @@ function openStream(port: MessagePort, rateHz: number, modelJson: string | null)
       try {
         onBlock(s, m);
       } finally {
-        // The buffer goes back to the worklet's pool whatever happened.
-        port.postMessage({ type: 'return', samples: m.samples }, [m.samples.buffer as ArrayBuffer]);
+        // The buffer goes back to the worklet's pool whatever happened, in batches.
+        giveBack(s, m.samples);
       }
     } else if (m.type === 'stats') {
       post({
@@ -196,6 +200,23 @@ function openStream(port: MessagePort, rateHz: number, modelJson: string | null)
       });
     }
   };
+}
+
+/**
+ * Buffers go back to the worklet RETURN_BATCH at a time: each message costs the audio thread
+ * a task between two quanta, and the pool (32) has room for the few held here.
+ */
+const RETURN_BATCH = 8;
+
+function giveBack(s: Stream, buffer: Float32Array): void {
+  const r = s.returning;
+  r.message.buffers.push(buffer);
+  r.transfer.push(buffer.buffer as ArrayBuffer);
+  if (r.message.buffers.length >= RETURN_BATCH) {
+    s.port.postMessage(r.message, r.transfer);
+    r.message.buffers.length = 0;
+    r.transfer.length = 0;
+  }
 }
 
 function closeStream(): void {

@@ -43,7 +43,7 @@ class CaptureProcessor extends AudioWorkletProcessor {
     });
     const onReturn = (event: { data: unknown }) => {
       const m = event.data as CaptureReturn | { type: 'connect'; port: MessagePort };
-      if (m.type === 'return') this.ring.giveBack(m.samples);
+      if (m.type === 'return') for (const buffer of m.buffers) this.ring.giveBack(buffer);
       else if (m.type === 'connect') {
         this.target = m.port;
         m.port.onmessage = onReturn;

@@ -44,6 +44,7 @@ let lastStream: MediaStream | null = null;
 let mouth: MouthCanvas | null = null;
 let saved: StoredModel[] = [];
 let lastMouth: [number, number, number, number] = [0, 0, 0, 0];
+let drawnMouth: [number, number, number, number] | null = null;
 let streamTime_s = 0;
 /** Entry times of pulses received but not drawn yet. */
 const undrawn: number[] = [];
@@ -223,7 +224,8 @@ voice.onLive = (m) => {
       smoothed: Array.from(m.rows.subarray(r + LIVE_ROW.smoothed, r + LIVE_ROW.smoothed + 4)),
     });
   }
-  if (history.length > 20_000) history.splice(0, history.length - 20_000);
+  // Trimmed in chunks, not by one entry per pulse once full.
+  if (history.length > 25_000) history.splice(0, history.length - 20_000);
   lastMouth = m.mouth;
 };
 
@@ -251,7 +253,11 @@ function frame(now_ms: number): void {
   }
   lastFrame_ms = now_ms;
   const values = lastMouth;
-  if (mouth) mouth.draw({ jaw: values[0], flare: values[1], edges: values[2], corners: values[3] });
+  // A pose already on the canvas is not rendered again (the mouth rests while silent).
+  if (mouth && (drawnMouth === null || values.some((v, i) => v !== drawnMouth![i]))) {
+    mouth.draw({ jaw: values[0], flare: values[1], edges: values[2], corners: values[3] });
+    drawnMouth = values;
+  }
   const readout = $('readout');
   readout.textContent = PARAMS.map((p, i) => `${p} ${values[i]!.toFixed(2)}`).join('  ');
   PARAMS.forEach((p, i) => readout.setAttribute(`data-${p}`, values[i]!.toFixed(4)));
