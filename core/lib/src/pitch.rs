@@ -169,6 +169,19 @@ impl PitchTracker {
         let global_mean = x.iter().map(|&v| v as f64).sum::<f64>() / x.len().max(1) as f64;
         let global_peak =
             x.iter().map(|&v| (v as f64 - global_mean).abs()).fold(0.0, f64::max).max(reference_peak);
+        self.track_with_peak(x, n_frames, global_peak, progress)
+    }
+
+    /// As [`PitchTracker::track`], with the level reference given: `global_peak` is the largest
+    /// `|x − mean|` of the whole signal when `x` is one block of it (blockwise analysis of a long
+    /// input judges every block against the same peak).
+    pub fn track_with_peak(
+        &mut self,
+        x: &[f32],
+        n_frames: usize,
+        global_peak: f64,
+        progress: &mut dyn FnMut(usize) -> bool,
+    ) -> Result<Vec<PitchFrame>> {
         let mut candidates = Candidates { all: Vec::with_capacity(4 * n_frames), start: vec![0] };
         candidates.start.reserve(n_frames);
         let mut periodicity = Vec::with_capacity(n_frames);
