@@ -85,3 +85,21 @@ export function indexOfPulse(pulses: Int32Array, i: number): number {
   }
   return lo < pulses.length && pulses[lo] === i ? lo : -1;
 }
+
+/** A serial number per track object (the views never change a track in place). */
+const trackSerials = new WeakMap<object, number>();
+let nextTrackSerial = 1;
+
+/**
+ * A name for the pixel points a plan makes of `track` with the maps it names (`parts`): the
+ * same name, the same points, so a raster of them can be reused without comparing them.
+ */
+export function trackKey(track: object | null, ...parts: readonly (number | string)[]): string {
+  if (!track) return 'none';
+  let serial = trackSerials.get(track);
+  if (serial === undefined) {
+    serial = nextTrackSerial++;
+    trackSerials.set(track, serial);
+  }
+  return `track ${serial} ${parts.join(' ')}`;
+}

@@ -9,7 +9,7 @@
 import type { ModelViewColumns, SurfaceTrack } from '../../shared/protocol.ts';
 import type { Axis, Margins, Range, Rect } from '../plot.ts';
 import { soundColor, SOUND_WORDS, PARAMS } from './colors.ts';
-import { axisOf, indexOfPulse, innerArea, linearMap, padded, pulseAt, startsRun } from './geometry.ts';
+import { axisOf, indexOfPulse, innerArea, linearMap, padded, pulseAt, startsRun, trackKey } from './geometry.ts';
 
 export const MOMENT_MARGINS: Margins = { left: 52, right: 16, top: 14, bottom: 40 };
 
@@ -68,6 +68,8 @@ export interface TrackPlan {
   pulse: Int32Array;
   /** Point indices where a new voiced run starts (one polyline each). */
   runStarts: number[];
+  /** Names these points (geometry.ts trackKey): the same key, the same points. */
+  key: string;
 }
 
 export interface HoverInfo {
@@ -231,7 +233,12 @@ export function momentPlanePlan(
     pulse[kept] = i;
     kept++;
   }
-  const trackPlan: TrackPlan = { points: points.slice(0, 2 * kept), pulse: pulse.slice(0, kept), runStarts };
+  const trackPlan: TrackPlan = {
+    points: points.slice(0, 2 * kept),
+    pulse: pulse.slice(0, kept),
+    runStarts,
+    key: trackKey(track, 'plane', xRange.min, xRange.max, yRange.min, yRange.max, area.x, area.y, area.width, area.height),
+  };
 
   const plan: MomentPlanePlan = {
     width,

@@ -16,6 +16,7 @@ import {
   paintTimelineOverlay,
   paintTimelineStatic,
 } from './paint.ts';
+import { trackRasterSource } from './rasters.ts';
 import { heatMapCurrent, heatMapPlan, type HeatMapPlan } from './surfaces.ts';
 import {
   timelinePlan,
@@ -224,10 +225,12 @@ export interface MomentPlaneView {
 export function mountMomentPlane(canvas: HTMLCanvasElement): MomentPlaneView {
   const state: Parameters<typeof momentPlanePlan>[0] = { model: null, track: null, current_s: null, pointer: null };
   const overlayOf = (plan: MomentPlanePlan): MomentPlanePlan => ({ ...plan, ...momentPlaneOverlay(plan, state) });
-  const layered = new LayeredCanvas(
+  // A long track's raster is made in the raster worker; the plane repaints when it arrives.
+  const rasters = trackRasterSource(() => layered.invalidate());
+  const layered: LayeredCanvas<MomentPlanePlan> = new LayeredCanvas(
     canvas,
     (w, h) => momentPlanePlan(state, w, h),
-    paintMomentPlaneStatic,
+    (ctx, plan) => paintMomentPlaneStatic(ctx, plan, rasters),
     paintMomentPlaneOverlay,
     overlayOf,
     // The current-pulse ring (radius 6, 2 px line); a hover tooltip is redrawn in full.
@@ -264,10 +267,11 @@ export interface HeatMapView {
 
 export function mountHeatMap(canvas: HTMLCanvasElement, param: ParamName): HeatMapView {
   const state: Parameters<typeof heatMapPlan>[0] = { model: null, track: null, param, current_s: null };
-  const layered = new LayeredCanvas(
+  const rasters = trackRasterSource(() => layered.invalidate());
+  const layered: LayeredCanvas<HeatMapPlan> = new LayeredCanvas(
     canvas,
     (w, h) => heatMapPlan(state, w, h),
-    paintHeatMapStatic,
+    (ctx, plan) => paintHeatMapStatic(ctx, plan, rasters),
     paintHeatMapOverlay,
     (plan) => ({ ...plan, current: heatMapCurrent(plan, state) }),
     // The ring, and the value written right-aligned above the area.

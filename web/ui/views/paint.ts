@@ -7,7 +7,8 @@ import { TRACK_COLOR } from './colors.ts';
 import type { HeatMapPlan } from './surfaces.ts';
 import type { MomentPlanePlan } from './momentPlane.ts';
 import type { TimelinePlan } from './timelineView.ts';
-import { rasterizeTrack, rgbaOf } from './trackRaster.ts';
+import { rasterizeTrack, rgbaOf, type TrackRasterInput } from '../../shared/track-raster.ts';
+import type { TrackRasterSource } from './rasters.ts';
 
 type Ctx = CanvasRenderingContext2D | OffscreenCanvasRenderingContext2D;
 
@@ -119,80 +120,55 @@ function dots(ctx: Ctx, points: Float32Array, radius: number): void {
 /** Above this many pulses a track is rasterised in JS (bounded by pixels), not stroked path by path. */
 export const RASTER_TRACK_POINTS = 4000;
 
+/** Ink of a track: line and dot colours (CSS) and the dot radius (CSS pixels). */
+interface TrackInk {
+  line: string;
+  dot: string;
+  radius: number;
+}
+
 /**
- * A long file's track: lines and dots written straight into pixels (views/trackRaster.ts, at
- * the canvas' device resolution), then one drawImage, so a 10-minute file costs a few ms where
- * tens of thousands of anti-aliased paths would block the page.
+ * A long file's track as pixels (shared/track-raster.ts, at the canvas' device resolution),
+ * drawn with one drawImage. With a `source` the pixels are made in the raster worker: until
+ * they arrive the track is left out (the source repaints the view then). Without one they
+ * are made here.
  */
-function rasterTrack(
-  ctx: Ctx,
-  points: Float32Array,
-  runStarts: readonly number[],
-  line: string,
-  dot: string,
-  radius: number,
-): void {
+function rasterTrack(ctx: Ctx, points: Float32Array, runStarts: readonly number[], ink: TrackInk, key: string, source?: TrackRasterSource): void {
   const { width, height } = ctx.canvas;
   const t = ctx.getTransform();
-  const key = `${width}x${height} ${t.a} ${t.d} ${t.e} ${t.f} ${line} ${dot} ${radius} ${runStarts.length}`;
-  if (
-    lastRaster &&
-    lastRaster.key === key &&
-    samePoints(lastRaster.points, points) &&
-    lastRaster.runStarts.every((r, i) => r === runStarts[i])
-  ) {
-    blit(ctx, lastRaster.layer);
-    return;
-  }
-  const w = Math.max(1, width);
-  const h = Math.max(1, height);
-  const pixels = rasterizeTrack({
+  const input = (): TrackRasterInput => ({
     points,
     runStarts,
     transform: { a: t.a, d: t.d, e: t.e, f: t.f },
-    width: w,
-    height: h,
-    line: rgbaOf(line),
-    dot: rgbaOf(dot),
-    radius,
+    width: Math.max(1, width),
+    height: Math.max(1, height),
+    line: rgbaOf(ink.line),
+    dot: rgbaOf(ink.dot),
+    radius: ink.radius,
   });
-  const layer = document.createElement('canvas');
-  layer.width = w;
-  layer.height = h;
-  layer.getContext('2d')?.putImageData(new ImageData(pixels, w, h), 0, 0);
-  lastRaster = { key, points: points.slice(), runStarts: [...runStarts], layer };
-  blit(ctx, layer);
-}
-
-/**
- * The last rasterised track: the four heat maps draw the same track at the same size, so
- * three of them reuse the first one's pixels.
- */
-let lastRaster: { key: string; points: Float32Array; runStarts: number[]; layer: HTMLCanvasElement } | null = null;
-
-function samePoints(a: Float32Array, b: Float32Array): boolean {
-  if (a.length !== b.length) return false;
-  for (let i = 0; i < a.length; i++) if (a[i] !== b[i] && !(Number.isNaN(a[i]) && Number.isNaN(b[i]))) return false;
-  return true;
-}
-
-/** Draws `layer` at device pixels over `ctx`, inside its clip. */
-function blit(ctx: Ctx, layer: HTMLCanvasElement): void {
+  let layer: CanvasImageSource | null;
+  if (source) {
+    layer = source(`${key} ${width}x${height} ${t.a} ${t.d} ${t.e} ${t.f} ${ink.line} ${ink.dot} ${ink.radius}`, input);
+  } else {
+    const made = input();
+    const c = new OffscreenCanvas(made.width, made.height);
+    c.getContext('2d')?.putImageData(new ImageData(rasterizeTrack(made), made.width, made.height), 0, 0);
+    layer = c;
+  }
+  if (!layer) return;
   ctx.save();
   ctx.setTransform(1, 0, 0, 1, 0, 0);
   ctx.drawImage(layer, 0, 0);
   ctx.restore();
 }
 
-/** The file's track: its pulses joined within voiced runs, and a dot on each. */
-function track(
-  ctx: Ctx,
-  points: Float32Array,
-  runStarts: readonly number[],
-  ink: { line: string; dot: string; radius: number },
-): void {
+/**
+ * The file's track: its pulses joined within voiced runs, and a dot on each. `key` names the
+ * points (the same key, the same points) for the raster of a long track.
+ */
+function track(ctx: Ctx, points: Float32Array, runStarts: readonly number[], ink: TrackInk, key: string, source?: TrackRasterSource): void {
   if (points.length / 2 > RASTER_TRACK_POINTS) {
-    rasterTrack(ctx, points, runStarts, ink.line, ink.dot, ink.radius);
+    rasterTrack(ctx, points, runStarts, ink, key, source);
     return;
   }
   ctx.strokeStyle = ink.line;
@@ -212,7 +188,7 @@ function marker(ctx: Ctx, x: number, y: number): void {
   ctx.stroke();
 }
 
-export function paintMomentPlaneStatic(ctx: Ctx, plan: MomentPlanePlan): void {
+export function paintMomentPlaneStatic(ctx: Ctx, plan: MomentPlanePlan, rasters?: TrackRasterSource): void {
   const { area } = plan;
   ctx.fillStyle = INK.background;
   ctx.fillRect(0, 0, plan.width, plan.height);
@@ -255,7 +231,7 @@ export function paintMomentPlaneStatic(ctx: Ctx, plan: MomentPlanePlan): void {
     dots(ctx, c.points, 3);
   }
   // Track.
-  track(ctx, plan.track.points, plan.track.runStarts, { line: INK.track, dot: INK.trackPoint, radius: 1.6 });
+  track(ctx, plan.track.points, plan.track.runStarts, { line: INK.track, dot: INK.trackPoint, radius: 1.6 }, plan.track.key, rasters);
   // Labels above everything in the area.
   ctx.font = 'bold 12px system-ui, sans-serif';
   ctx.textAlign = 'left';
@@ -321,7 +297,7 @@ function imageCanvas(nx: number, ny: number, rgba: Uint8ClampedArray): Offscreen
   return c;
 }
 
-export function paintHeatMapStatic(ctx: Ctx, plan: HeatMapPlan): void {
+export function paintHeatMapStatic(ctx: Ctx, plan: HeatMapPlan, rasters?: TrackRasterSource): void {
   const { area } = plan;
   ctx.fillStyle = INK.background;
   ctx.fillRect(0, 0, plan.width, plan.height);
@@ -336,7 +312,7 @@ export function paintHeatMapStatic(ctx: Ctx, plan: HeatMapPlan): void {
   }
   ctx.save();
   clipTo(ctx, area);
-  track(ctx, plan.track, plan.runStarts, { line: 'rgba(0, 0, 0, 0.45)', dot: 'rgba(0, 0, 0, 0.6)', radius: 1.3 });
+  track(ctx, plan.track, plan.runStarts, { line: 'rgba(0, 0, 0, 0.45)', dot: 'rgba(0, 0, 0, 0.6)', radius: 1.3 }, plan.trackKey, rasters);
   ctx.restore();
   ctx.strokeStyle = INK.axis;
   ctx.strokeRect(area.x + 0.5, area.y + 0.5, area.width - 1, area.height - 1);

@@ -5,7 +5,7 @@
 import type { ModelViewColumns, SurfaceTrack } from '../../shared/protocol.ts';
 import type { Axis, Margins, Rect } from '../plot.ts';
 import { heatColor, PARAMS, type ParamName, type Rgb } from './colors.ts';
-import { axisOf, indexOfPulse, innerArea, linearMap, pulseAt, startsRun } from './geometry.ts';
+import { axisOf, indexOfPulse, innerArea, linearMap, pulseAt, startsRun, trackKey } from './geometry.ts';
 
 export const HEAT_MARGINS: Margins = { left: 40, right: 40, top: 20, bottom: 30 };
 
@@ -35,6 +35,8 @@ export interface HeatMapPlan {
   /** Pulse index of each track point. */
   pulse: Int32Array;
   runStarts: number[];
+  /** Names the track's points (geometry.ts trackKey): the four heat maps of a file share them. */
+  trackKey: string;
   current: { x: number; y: number; value: number } | null;
   /** The scale: `colors` run evenly from -1 (bottom) to +1 (top). */
   colorBar: { rect: Rect; ticks: { value: number; px: number; label: string }[]; colors: Rgb[] };
@@ -131,6 +133,7 @@ export function heatMapPlan(input: HeatMapInput, width: number, height: number, 
     track: Float32Array.from(pts),
     pulse: Int32Array.from(pulse),
     runStarts,
+    trackKey: trackKey(track, 'heat', xRange.min, xRange.max, yRange.min, yRange.max, area.x, area.y, area.width, area.height),
     current: null,
     colorBar: {
       rect: bar,

@@ -1,7 +1,8 @@
 // A long file's track as pixels: its lines and dots written straight into an RGBA buffer at
 // the canvas' device resolution. Tens of thousands of anti-aliased paths would block the page
-// for hundreds of milliseconds; this costs a few milliseconds for a 10-minute file (about
-// 20 000 pulses). Pure: points in, pixels out; views/paint.ts puts the pixels on a canvas.
+// for hundreds of milliseconds. Pure: points in, pixels out. The raster worker
+// (web/worker/raster.worker.ts) runs it off the page's thread (cold, for 20 000 pulses, it
+// took 25-45 ms there), and views/paint.ts draws the pixels it returns.
 
 /** [r, g, b, a], each 0‥255. */
 export type Rgba = readonly [number, number, number, number];
@@ -124,4 +125,18 @@ export function rgbaOf(css: string): [number, number, number, number] {
   const m = /rgba?\(\s*([\d.]+)\s*,\s*([\d.]+)\s*,\s*([\d.]+)\s*(?:,\s*([\d.]+)\s*)?\)/.exec(css);
   if (!m) return [0, 0, 0, 255];
   return [Number(m[1]), Number(m[2]), Number(m[3]), Math.round(255 * (m[4] === undefined ? 1 : Number(m[4])))];
+}
+
+/** To the raster worker: rasterise `input`. */
+export interface TrackRasterRequest {
+  id: number;
+  input: TrackRasterInput;
+}
+
+/** From the raster worker: the pixels of request `id` (`width` × `height` RGBA8). */
+export interface TrackRasterReply {
+  id: number;
+  pixels: Uint8ClampedArray<ArrayBuffer>;
+  width: number;
+  height: number;
 }

@@ -1,6 +1,6 @@
 import assert from 'node:assert/strict';
 import { describe, it } from 'node:test';
-import { MAX_LINE_STEPS, rasterizeTrack, rgbaOf, type Rgba, type TrackRasterInput } from './trackRaster.ts';
+import { MAX_LINE_STEPS, rasterizeTrack, rgbaOf, type Rgba, type TrackRasterInput } from './track-raster.ts';
 
 /** The definition, pixel by pixel with byte writes: lines (a pixel per step), then discs. */
 function naive(input: TrackRasterInput): Uint8ClampedArray {
