@@ -8,6 +8,9 @@ export interface LinearMap {
   (value: number): number;
   readonly domain: Range;
   invert(px: number): number;
+  /** The map is `pxFrom + (value - domain.min) * scale`: for loops that inline it. */
+  readonly pxFrom: number;
+  readonly scale: number;
 }
 
 export function linearMap(domain: Range, pxFrom: number, pxTo: number): LinearMap {
@@ -15,6 +18,8 @@ export function linearMap(domain: Range, pxFrom: number, pxTo: number): LinearMa
   const scale = (pxTo - pxFrom) / span;
   const map = ((v: number) => pxFrom + (v - domain.min) * scale) as LinearMap;
   Object.defineProperty(map, 'domain', { value: domain });
+  Object.defineProperty(map, 'pxFrom', { value: pxFrom });
+  Object.defineProperty(map, 'scale', { value: scale });
   map.invert = (px: number) => domain.min + (px - pxFrom) / scale;
   return map;
 }

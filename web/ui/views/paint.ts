@@ -382,10 +382,12 @@ export function paintTimelineStatic(ctx: Ctx, plan: TimelinePlan): void {
   }
   ctx.stroke();
   // Segments.
+  // A colour at a time: a long file has thousands of segments, and a colour change per
+  // rectangle costs more than the rectangle.
   const b = plan.segmentBand;
-  for (const s of plan.segments) {
-    ctx.fillStyle = s.color;
-    ctx.fillRect(s.x, b.y, s.width, b.height);
+  for (const color of new Set(plan.segments.map((s) => s.color))) {
+    ctx.fillStyle = color;
+    for (const s of plan.segments) if (s.color === color) ctx.fillRect(s.x, b.y, s.width, b.height);
   }
   // Closures across the curves lane, and a tick on the band.
   ctx.fillStyle = INK.closure;

@@ -11,6 +11,7 @@ import {
   waveformPeaksInSlices,
   type TimelineInput,
 } from './timelineView.ts';
+import { linearMap } from './geometry.ts';
 
 function input(over: Partial<TimelineInput> = {}): TimelineInput {
   const rate = 1000;
@@ -145,6 +146,16 @@ describe('decimateCurve', () => {
       if (b !== a) expected.push(c + 0.5, -b);
     }
     assert.deepEqual([...out], [...Float32Array.from(expected)]);
+  });
+});
+
+describe('decimateCurve with a LinearMap', () => {
+  it('gives the same points inlined as through the function', () => {
+    const t = Float64Array.from({ length: 5000 }, (_, i) => i / 60);
+    const v = t.map((x) => Math.sin(x * 3) + 0.3 * Math.sin(x * 17));
+    const toX = linearMap({ min: 0, max: 5000 / 60 }, 64, 64 + 737);
+    const toY = linearMap({ min: -1, max: 1 }, 180, 20);
+    assert.deepEqual([...decimateCurve(t, v, toX, toY)], [...decimateCurve(t, v, (x) => toX(x), toY)]);
   });
 });
 

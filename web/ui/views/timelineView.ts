@@ -5,7 +5,7 @@
 import { PEAK_BLOCK_SAMPLES, peaksInto, SEGMENT_KINDS, type SegmentColumns, type WaveformPeaks } from '../../shared/protocol.ts';
 import type { Axis, Margins, Rect } from '../plot.ts';
 import { PARAM_COLORS, PARAMS, SEGMENT_COLORS, type ParamName } from './colors.ts';
-import { axisOf, innerArea, linearMap } from './geometry.ts';
+import { axisOf, innerArea, linearMap, type LinearMap } from './geometry.ts';
 
 export const TIMELINE_MARGINS: Margins = { left: 64, right: 12, top: 8, bottom: 26 };
 
@@ -108,61 +108,73 @@ export function timelinePlayheadX(layout: TimeAxisLayout, t_s: number | null): n
 
 /**
  * Min–max decimation of one curve to at most two points per pixel column (the first
- * extreme first), so a long timeline keeps every peak without drawing every frame.
+ * extreme first), so a long timeline keeps every peak without drawing every frame. A
+ * LinearMap for x is inlined (a 10-minute timeline is 36 000 frames a curve, run once, cold).
  */
 export function decimateCurve(
   t_s: ArrayLike<number>,
   values: ArrayLike<number>,
-  toX: (t: number) => number,
+  toX: ((t: number) => number) | LinearMap,
   toY: (v: number) => number,
 ): Float32Array {
   const n = Math.min(t_s.length, values.length);
-  // Grown by doubling; a column gives at most four numbers.
-  let out = new Float32Array(Math.min(4 * n, 4096));
+  const linear = 'scale' in toX ? toX : null;
+  const xFrom = linear ? linear.pxFrom : 0;
+  const xMin = linear ? linear.domain.min : 0;
+  const xScale = linear ? linear.scale : 1;
+  // Each column's one or two extremes (x, value), made points once all are known.
+  let out = new Float64Array(4 * Math.min(n, 1 << 16));
   let len = 0;
-  const push = (x: number, y: number) => {
-    if (len + 2 > out.length) {
-      const grown = new Float32Array(Math.max(2 * out.length, len + 2));
-      grown.set(out.subarray(0, len));
-      out = grown;
-    }
-    out[len++] = x;
-    out[len++] = y;
-  };
   let col = NaN;
   let lo = 0;
   let hi = 0;
   let loAt = 0;
   let hiAt = 0;
-  const flush = () => {
-    if (Number.isNaN(col)) return;
-    const a = loAt <= hiAt ? lo : hi;
-    const b = loAt <= hiAt ? hi : lo;
-    push(col + 0.5, toY(a));
-    if (b !== a) push(col + 0.5, toY(b));
-  };
-  for (let i = 0; i < n; i++) {
-    const v = values[i]!;
-    if (!Number.isFinite(v)) continue;
-    const c = Math.floor(toX(t_s[i]!));
-    if (c !== col) {
-      flush();
-      col = c;
-      lo = hi = v;
-      loAt = hiAt = i;
-    } else {
-      if (v < lo) {
-        lo = v;
-        loAt = i;
-      }
-      if (v > hi) {
-        hi = v;
-        hiAt = i;
+  for (let i = 0; i <= n; i++) {
+    let v = 0;
+    let c = NaN;
+    if (i < n) {
+      v = values[i]!;
+      if (!Number.isFinite(v)) continue;
+      const t = t_s[i]!;
+      c = Math.floor(linear ? xFrom + (t - xMin) * xScale : toX(t));
+      if (c === col) {
+        if (v < lo) {
+          lo = v;
+          loAt = i;
+        }
+        if (v > hi) {
+          hi = v;
+          hiAt = i;
+        }
+        continue;
       }
     }
+    if (!Number.isNaN(col)) {
+      if (len + 4 > out.length) {
+        const grown = new Float64Array(2 * out.length + 4);
+        grown.set(out.subarray(0, len));
+        out = grown;
+      }
+      const first = loAt <= hiAt ? lo : hi;
+      const second = loAt <= hiAt ? hi : lo;
+      out[len++] = col + 0.5;
+      out[len++] = first;
+      if (second !== first) {
+        out[len++] = col + 0.5;
+        out[len++] = second;
+      }
+    }
+    col = c;
+    lo = hi = v;
+    loAt = hiAt = i;
   }
-  flush();
-  return out.slice(0, len);
+  const points = new Float32Array(len);
+  for (let k = 0; k < len; k += 2) {
+    points[k] = out[k]!;
+    points[k + 1] = toY(out[k + 1]!);
+  }
+  return points;
 }
 
 /** Stroke width of a curve, CSS pixels; a curve denser than one point per pixel column is a hairline. */
