@@ -228,8 +228,9 @@ export function momentPlanePlan(
     }
     if (broken || startsRun(track!.t_s, track!.period_s, i)) runStarts.push(kept);
     broken = false;
-    points[2 * kept] = toX(m);
-    points[2 * kept + 1] = toY(v);
+    // The maps inlined (20 000 pulses, run once, cold): the same arithmetic as toX and toY.
+    points[2 * kept] = toX.pxFrom + (m - xRange.min) * toX.scale;
+    points[2 * kept + 1] = toY.pxFrom + (v - yRange.min) * toY.scale;
     pulse[kept] = i;
     kept++;
   }

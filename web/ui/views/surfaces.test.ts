@@ -69,6 +69,20 @@ describe('heatMapPlan', () => {
     assert.ok(Math.abs(p.current!.value - -0.2) < 1e-6); // pulse 2's flare value
   });
 
+  it('shares one placing of a track among the heat maps of the same size, and places a new track anew', () => {
+    const track = smallTrack([0.5, 0.5, 1.5, 2.5, 1.5, 0.5]);
+    const jaw = heatMapPlan({ model, track, param: 'jaw', current_s: null }, 300, 200);
+    const flare = heatMapPlan({ model, track, param: 'flare', current_s: null }, 300, 200);
+    assert.equal(flare.track, jaw.track);
+    assert.equal(flare.trackKey, jaw.trackKey);
+    const wider = heatMapPlan({ model, track, param: 'jaw', current_s: null }, 400, 200);
+    assert.notEqual(wider.trackKey, jaw.trackKey);
+    const other = smallTrack([0.5, 0.5, 1.5, 2.5, 1.5, 0.5]);
+    const again = heatMapPlan({ model, track: other, param: 'jaw', current_s: null }, 300, 200);
+    assert.notEqual(again.trackKey, jaw.trackKey);
+    assert.deepEqual([...again.track], [...jaw.track]);
+  });
+
   it('has no image without a model', () => {
     const p = heatMapPlan({ model: null, track: null, param: 'jaw', current_s: null }, 300, 200);
     assert.equal(p.image, null);

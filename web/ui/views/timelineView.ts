@@ -123,7 +123,9 @@ export function decimateCurve(
   const xMin = linear ? linear.domain.min : 0;
   const xScale = linear ? linear.scale : 1;
   // Each column's one or two extremes (x, value), made points once all are known.
-  let out = new Float64Array(4 * Math.min(n, 1 << 16));
+  // Room for every column of a LinearMap's range (grown if values fall outside it).
+  const columns = linear ? Math.ceil(Math.abs(xScale * (linear.domain.max - xMin))) + 2 : 1024;
+  let out = new Float64Array(4 * Math.min(n, columns));
   let len = 0;
   let col = NaN;
   let lo = 0;
