@@ -1,14 +1,19 @@
 // Browser benches of the page beyond the drop (driven by scripts/bench.mjs, which prints them):
 //   - playback: main-thread work per animation frame while a file plays (the tick's script
-//     time, and the tick to the first task after the frame's rendering), and the measured
+//     time, the tick to the first task after the frame's rendering, and the main thread's CPU
+//     time per display frame from a trace), and the measured
 //     audio-to-picture offset: the audio at the speakers when a picture is on screen (the
-//     next frame) minus the media time it was drawn for;
+//     next frame) minus the media time it was drawn for; the same with a 10-minute file
+//     loaded (its views hold some 20 000 pulses and 10 minutes of frames);
 //   - first load: time to interactive of the built app (vite preview) in a fresh context.
-// Figures go next to LIPSURF_BENCH_OUT as playback-bench.json and load-bench.json.
+// Figures go next to LIPSURF_BENCH_OUT as playback-bench.json, playback-long-bench.json and
+// load-bench.json.
 
 import { readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
-import { expect, test } from '@playwright/test';
+import { loadavg } from 'node:os';
+import { expect, test, type Page } from '@playwright/test';
+import { longStereoWav, mainThreadTasks, traced, viewsDrawn, type MainTask } from '../e2e/long-file-support.ts';
 
 const PLAY_S = 4;
 const LOADS = 7;
@@ -19,12 +24,28 @@ function quantile(values: number[], q: number): number {
   return s[Math.min(s.length - 1, Math.floor(q * (s.length - 1) + 0.5))]!;
 }
 
-test('playback: work per frame and audio-to-picture offset', async ({ page }) => {
-  const input = process.env['LIPSURF_BENCH_WAV'];
-  const output = process.env['LIPSURF_BENCH_OUT'];
-  test.skip(!input || !output, 'run through `npm run bench`');
-  test.setTimeout(60_000);
-  const wav = readFileSync(input!);
+/**
+ * Main-thread CPU of each display frame: the frame's own task (rAF callbacks, style, layout,
+ * paint) and every other task until the next frame's, in ms. The last, unfinished frame is left out.
+ */
+function cpuPerFrame(tasks: MainTask[]): number[] {
+  const frames: number[] = [];
+  let current = -1;
+  for (const t of [...tasks].sort((a, b) => a.ts - b.ts)) {
+    if (t.from.endsWith('ScheduledActionSendBeginMainFrame')) {
+      if (current >= 0) frames.push(current);
+      current = 0;
+    }
+    if (current >= 0) current += t.cpuMs;
+  }
+  return frames;
+}
+
+/**
+ * Drops `wav` on the page, waits until its views are drawn, plays `PLAY_S` seconds and
+ * returns the per-frame figures (printed with `label`, written to `file` next to the output).
+ */
+async function playbackFigures(page: Page, wav: Buffer, label: string, file: string, output: string) {
   await page.route('**/__bench/play.wav', (route) => route.fulfill({ status: 200, contentType: 'audio/wav', body: wav }));
   await page.goto('/');
   await expect(page.locator('#app')).toHaveAttribute('data-state', 'idle', { timeout: 15_000 });
@@ -34,17 +55,23 @@ test('playback: work per frame and audio-to-picture offset', async ({ page }) =>
     dt.items.add(new File([bytes], 'speech.wav', { type: 'audio/wav' }));
     document.body.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
   });
-  await expect(page.locator('#app')).toHaveAttribute('data-state', 'done', { timeout: 30_000 });
-  await page.waitForTimeout(1500); // the views of the file are painted before the clock starts
+  await expect(page.locator('#app')).toHaveAttribute('data-state', 'done', { timeout: 60_000 });
+  // The views of the file are painted before the clock starts.
+  await expect.poll(() => page.evaluate(viewsDrawn), { timeout: 30_000 }).toBe(true);
+  await page.waitForTimeout(1500);
   await page.evaluate(() => window.__lipsurf!.flow!.startFrameStats(4096));
   await page.getByRole('button', { name: 'Play' }).click();
-  await page.waitForTimeout(PLAY_S * 1000);
+  // The main thread's CPU time per display frame (every task from one frame's start to the
+  // next), from a trace: unlike the wall times above it does not grow with the machine's load.
+  const events = await traced(page, () => page.waitForTimeout(PLAY_S * 1000));
+  const cpu = cpuPerFrame(mainThreadTasks(events)).slice(10);
   const s = await page.evaluate(() => {
     const st = window.__lipsurf!.flow!.frameStats()!;
     const n = Math.min(st.count, st.workMs.length);
     return {
       frames: st.count,
       fps: window.__lipsurf!.flow!.timeline()!.fps,
+      duration_s: window.__lipsurf!.flow!.timeline()!.duration_s,
       workMs: [...st.workMs.subarray(0, n)],
       frameMs: [...st.frameMs.subarray(0, n)],
       offsetS: [...st.offsetS.subarray(0, n)],
@@ -60,6 +87,7 @@ test('playback: work per frame and audio-to-picture offset', async ({ page }) =>
   const lags = s.frameLag.slice(skip, skip + offsets.length);
   const frameMs = 1000 / s.fps;
   const result = {
+    input_s: s.duration_s,
     frames: s.frames - skip,
     animation_fps: s.fps,
     work_ms: { max: Math.max(...work), p99: quantile(work, 0.99), median: quantile(work, 0.5) },
@@ -70,21 +98,41 @@ test('playback: work per frame and audio-to-picture offset', async ({ page }) =>
       median: quantile(offsets, 0.5),
     },
     animation_frame_ms: frameMs,
+    cpu_per_frame_ms: { max: Math.max(...cpu), p99: quantile(cpu, 0.99), median: quantile(cpu, 0.5), frames: cpu.length },
     frames_behind: {
       same: lags.filter((l) => l === 0).length,
       one: lags.filter((l) => l === 1).length,
       more: lags.filter((l) => Math.abs(l) > 1).length,
     },
+    load: loadavg().map((v) => Number(v.toFixed(2))),
   };
   console.log(
-    `playback: ${result.frames} display frames; tick script max ${result.work_ms.max.toFixed(2)} ms, p99 ${result.work_ms.p99.toFixed(2)} ms ` +
+    `${label}: ${result.frames} display frames; tick script max ${result.work_ms.max.toFixed(2)} ms, p99 ${result.work_ms.p99.toFixed(2)} ms ` +
       `(target ≤ 8 ms); tick to after-render max ${result.frame_ms.max.toFixed(2)} ms, p99 ${result.frame_ms.p99.toFixed(2)} ms; ` +
+      `main-thread CPU per display frame max ${result.cpu_per_frame_ms.max.toFixed(2)} ms, p99 ${result.cpu_per_frame_ms.p99.toFixed(2)} ms, ` +
+      `median ${result.cpu_per_frame_ms.median.toFixed(2)} ms over ${result.cpu_per_frame_ms.frames} frames; ` +
       `audio-to-picture offset median ${result.offset_ms.median.toFixed(1)} ms, p99 ${result.offset_ms.p99.toFixed(1)} ms, ` +
       `max ${result.offset_ms.max.toFixed(1)} ms (1 animation frame = ${frameMs.toFixed(1)} ms); ` +
-      `picture vs audio frame: ${result.frames_behind.same} same, ${result.frames_behind.one} one behind, ${result.frames_behind.more} more`,
+      `picture vs audio frame: ${result.frames_behind.same} same, ${result.frames_behind.one} one behind, ${result.frames_behind.more} more; ` +
+      `load average ${result.load.join(' ')}`,
   );
-  writeFileSync(join(dirname(output!), 'playback-bench.json'), JSON.stringify(result, null, 2) + '\n');
+  writeFileSync(join(dirname(output), file), JSON.stringify(result, null, 2) + '\n');
   expect(result.frames).toBeGreaterThan(PLAY_S * 20);
+}
+
+test('playback: work per frame and audio-to-picture offset', async ({ page }) => {
+  const input = process.env['LIPSURF_BENCH_WAV'];
+  const output = process.env['LIPSURF_BENCH_OUT'];
+  test.skip(!input || !output, 'run through `npm run bench`');
+  test.setTimeout(60_000);
+  await playbackFigures(page, readFileSync(input!), 'playback', 'playback-bench.json', output!);
+});
+
+test('playback with a 10-minute file loaded: work per frame', async ({ page }) => {
+  const output = process.env['LIPSURF_BENCH_OUT'];
+  test.skip(!output, 'run through `npm run bench`');
+  test.setTimeout(120_000);
+  await playbackFigures(page, longStereoWav(10), 'playback, 10-minute file', 'playback-long-bench.json', output!);
 });
 
 test('first load: time to interactive', async ({ browser, baseURL }) => {
