@@ -4,6 +4,8 @@
 //   2. one 60 s, 44.1 kHz speech file (the arctic clip, resampled and repeated), analysed by
 //      the native CLI and by the WASM build in headless Chromium, in the same run
 //   3. the WASM module's size, raw and gzipped
+//   4. the Live page on a fake microphone for 5 minutes (LIPSURF_LIVE_BENCH_S): dropped quanta
+//      and sample-to-frame latency; the Train page's model build (tests/bench/live.bench.ts)
 //
 //   node scripts/bench.mjs --skip-criterion   only steps 2 and 3
 
@@ -193,6 +195,8 @@ async function main() {
   const flow = readJson('flow-bench.json');
   const playback = readJson('playback-bench.json');
   const load = readJson('load-bench.json');
+  const live = readJson('live-bench.json');
+  const train = readJson('train-bench.json');
   const first = firstLoadSizes(load?.assets ?? null);
 
   banner('figures');
@@ -253,6 +257,27 @@ async function main() {
   ]);
   if (load) {
     rows.push(['time to interactive', `${ms(load.tti_ms)} median, best ${ms(load.best_tti_ms)} of ${load.loads} cold loads (target ≤ 500 ms; vite preview on localhost)`]);
+  }
+  if (live) {
+    const l = live.latency_ms;
+    rows.push([
+      'live run, dropped quanta',
+      `${live.droppedQuanta} of ${live.quanta} in ${live.run_s} s (target 0; ${live.skippedQuanta} missed by the audio thread, ` +
+        `${live.overwrittenQuanta} overwritten in the worklet ring, deepest backlog ${live.maxBacklogQuanta} of ${live.ringQuanta} quanta)`,
+    ]);
+    rows.push([
+      'live latency, sample → frame',
+      `median ${ms(l.median)}, p95 ${ms(l.p95)}, max ${ms(l.max)} over ${live.pulses} pulses (target ≤ 30 ms + one display ` +
+        `frame of ${ms(live.display_frame_ms)}); load ${live.load.start[0]} → ${live.load.end[0]}`,
+    ]);
+  }
+  if (train) {
+    rows.push([
+      'model building (Train page)',
+      `first build on a fresh page: median ${ms(train.first_ms.median)}, max ${ms(train.first_ms.max)} of ${train.freshPages}; ` +
+        `rebuilds median ${ms(train.rebuild_ms.median)}, max ${ms(train.rebuild_ms.max)} of ${train.rebuild_ms.count} ` +
+        `(target ≤ 50 ms; ${train.takes} takes; worker warm-up at start-up ${ms(train.warmUp_ms)}); load ${train.load[0]}`,
+    ]);
   }
   const width = Math.max(...rows.map(([k]) => k.length));
   for (const [k, v] of rows) console.log(`${k.padEnd(width)}  ${v}`);

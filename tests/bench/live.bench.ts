@@ -4,8 +4,9 @@
 //     quanta by cause, the worklet ring's deepest backlog, and the latency from a sample
 //     entering the worklet to the display frame drawing the mouth that reflects it (stamped on
 //     the AudioContext clock; median, 95th percentile and maximum over every pulse of the run);
-//   - train: the model build on a freshly loaded Train page from eight restored takes (the
-//     espeak fixtures), the first build and nine more.
+//   - train: the model build on freshly loaded Train pages (new profiles, so nothing compiled
+//     is cached) from eight restored takes (the espeak fixtures): each page's first build, and
+//     nine more on each.
 // Figures go next to LIPSURF_BENCH_OUT as live-bench.json and train-bench.json. Too long for
 // `npm test`; tests/e2e/live.spec.ts runs a 12 s version of the live run.
 
@@ -20,6 +21,13 @@ const LIVE_S = Number(process.env['LIPSURF_LIVE_BENCH_S'] || 300);
 /** How often the run's progress is printed. */
 const REPORT_EVERY_S = 30;
 const REBUILDS = 9;
+/**
+ * Seconds between the page being ready and the first build: 0 is the worst case (the build
+ * follows the page load at once); a speaker takes a minute or more to record the takes.
+ */
+const BUILD_AFTER_S = Number(process.env['LIPSURF_TRAIN_BENCH_WAIT_S'] || 0);
+/** Fresh browsers, each building once cold and REBUILDS times more. */
+const FRESH_PAGES = 5;
 
 const load = () => loadavg().map((l) => Number(l.toFixed(2)));
 
@@ -99,20 +107,11 @@ test('live: a long run on the fake microphone — dropped quanta and latency', a
   }
 });
 
-test('train: the first model build on a fresh page and the rebuilds', async ({ baseURL }) => {
-  const out = output('train-bench.json');
-  test.skip(!out, 'run through `npm run bench`');
-  test.setTimeout(120_000);
+/** One fresh browser (new profile: no compiled-code cache): the first build, then `REBUILDS` more. */
+async function buildOnFreshPage(baseURL: string, takes: object[]): Promise<{ first_ms: number; warmUp_ms: number; rebuilds_ms: number[] }> {
   const profile = profileDir();
-  const context = await launchWithMic(profile.dir, baseURL!, null);
+  const context = await launchWithMic(profile.dir, baseURL, null);
   try {
-    // The eight fixtures, each repeated to 3 s (a take's length), as the session's takes.
-    const takes = SOUNDS.map(([sound], k) => {
-      const { samples, rateHz } = readPcm16(soundFixture(sound));
-      const long: number[] = [];
-      while (long.length < 3 * rateHz) long.push(...samples);
-      return { id: `bench-${k}`, sound, source: `${sound} take 1`, sampleRateHz: rateHz, samples: long, savedAt_ms: k };
-    });
     const page = await openPage(context, '/train.html');
     await page.evaluate(
       (takes) =>
@@ -122,7 +121,7 @@ test('train: the first model build on a fresh page and the rebuilds', async ({ b
           open.onerror = () => reject(open.error);
           open.onsuccess = () => {
             const tx = open.result.transaction('takes', 'readwrite');
-            for (const t of takes) tx.objectStore('takes').put({ ...t, samples: Float32Array.from(t.samples) });
+            for (const t of takes as { samples: number[] }[]) tx.objectStore('takes').put({ ...t, samples: Float32Array.from(t.samples) });
             tx.oncomplete = () => {
               open.result.close();
               resolve();
@@ -135,29 +134,52 @@ test('train: the first model build on a fresh page and the rebuilds', async ({ b
     await page.reload();
     const app = page.locator('#app');
     await expect(app).toHaveAttribute('data-state', 'idle', { timeout: 30_000 });
-    await expect(app).toHaveAttribute('data-takes', '8');
+    await expect(app).toHaveAttribute('data-takes', String(takes.length));
+    await page.waitForTimeout(BUILD_AFTER_S * 1000);
     await page.getByRole('button', { name: 'Build model' }).click();
     await expect(app).toHaveAttribute('data-build', 'done', { timeout: 30_000 });
-    const first_ms = Number(await app.getAttribute('data-build-ms'));
-    const warmUp_ms = Number(await app.getAttribute('data-warm-up-ms'));
-    const rebuilds = (await page.evaluate((n) => window.__lipsurfTrain!.rebuildMs(n), REBUILDS)).sort((a, b) => a - b);
-    const result = {
-      takes: takes.length,
-      first_ms,
-      median_ms: rebuilds[Math.floor(rebuilds.length / 2)]!,
-      best_ms: rebuilds[0]!,
-      max_ms: rebuilds.at(-1)!,
-      rebuilds: rebuilds.length,
-      warmUp_ms,
-      load: load(),
-      cores: cpus().length,
+    return {
+      first_ms: Number(await app.getAttribute('data-build-ms')),
+      warmUp_ms: Number(await app.getAttribute('data-warm-up-ms')),
+      rebuilds_ms: await page.evaluate((n) => window.__lipsurfTrain!.rebuildMs(n), REBUILDS),
     };
-    console.log(JSON.stringify(result));
-    expect(first_ms).toBeGreaterThan(0);
-    expect(Number.isFinite(warmUp_ms), 'the voice worker warm-up failed (see the browser console)').toBe(true);
-    writeFileSync(out!, JSON.stringify(result, null, 2) + '\n');
   } finally {
     await context.close();
     profile.remove();
   }
+}
+
+const median = (v: number[]) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)]!;
+
+test('train: the first model build on fresh pages and the rebuilds', async ({ baseURL }) => {
+  const out = output('train-bench.json');
+  test.skip(!out, 'run through `npm run bench`');
+  test.setTimeout(60_000 + FRESH_PAGES * 30_000);
+  // The eight fixtures, each repeated to 3 s (a take's length), as the session's takes.
+  const takes = SOUNDS.map(([sound], k) => {
+    const { samples, rateHz } = readPcm16(soundFixture(sound));
+    const long: number[] = [];
+    while (long.length < 3 * rateHz) long.push(...samples);
+    return { id: `bench-${k}`, sound, source: `${sound} take 1`, sampleRateHz: rateHz, samples: long, savedAt_ms: k };
+  });
+  const runs = [];
+  for (let i = 0; i < FRESH_PAGES; i++) runs.push(await buildOnFreshPage(baseURL!, takes));
+  const firsts = runs.map((r) => r.first_ms);
+  const rebuilds = runs.flatMap((r) => r.rebuilds_ms);
+  const result = {
+    takes: takes.length,
+    buildAfter_s: BUILD_AFTER_S,
+    freshPages: FRESH_PAGES,
+    first_ms: { median: median(firsts), max: Math.max(...firsts), all: firsts },
+    rebuild_ms: { median: median(rebuilds), max: Math.max(...rebuilds), count: rebuilds.length },
+    warmUp_ms: median(runs.map((r) => r.warmUp_ms)),
+    load: load(),
+    cores: cpus().length,
+  };
+  console.log(JSON.stringify(result));
+  for (const r of runs) {
+    expect(r.first_ms).toBeGreaterThan(0);
+    expect(Number.isFinite(r.warmUp_ms), 'the voice worker warm-up failed (see the browser console)').toBe(true);
+  }
+  writeFileSync(out!, JSON.stringify(result, null, 2) + '\n');
 });
