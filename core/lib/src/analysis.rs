@@ -28,14 +28,18 @@ const DIGITAL_SILENCE_DBFS: f64 = -160.0;
 pub struct Analyzer {
     settings: AnalysisSettings,
     input_resampler: Option<Resampler>,
-    decimator: Resampler,
-    pitch: PitchTracker,
+    pub(crate) decimator: Resampler,
+    pub(crate) pitch: PitchTracker,
     moments: MomentAnalyzer,
     frames: FrameAnalyzer,
     x_analysis: Vec<f32>,
     x_pitch: Vec<f32>,
     /// For windows of a stream: the loudest the stream has been (see [`Analyzer::set_reference_peak`]).
-    reference_peak: f32,
+    pub(crate) reference_peak: f32,
+    /// Inputs longer than this many frames are analysed block by block (see [`crate::stream`]).
+    pub(crate) block_frames: usize,
+    /// Scratch of the epoch search, reused between calls.
+    values: Vec<f64>,
 }
 
 impl Analyzer {
@@ -64,6 +68,8 @@ impl Analyzer {
             x_analysis: Vec::new(),
             x_pitch: Vec::new(),
             reference_peak: 0.0,
+            block_frames: crate::stream::frames_for(crate::stream::DEFAULT_BLOCK_S),
+            values: Vec::new(),
             settings,
         })
     }
@@ -95,6 +101,9 @@ impl Analyzer {
     ) -> Result<Analysis> {
         validate(samples, sample_rate_hz)?;
         let duration_s = samples.len() as f64 / sample_rate_hz as f64;
+        if crate::stream::is_long(self, samples.len(), sample_rate_hz) {
+            return crate::stream::analyze_slice(self, samples, sample_rate_hz, progress);
+        }
         if !progress(0.0) {
             return Err(cancelled());
         }
@@ -109,166 +118,222 @@ impl Analyzer {
             self.pitch.track(&self.x_pitch, n_frames, self.reference_peak as f64, &mut |i| {
                 progress(0.3 + 0.55 * i as f64 / n_frames as f64)
             })?;
-        let frames = self.acoustic_frames(&pitch_frames);
+        let x = std::mem::take(&mut self.x_analysis);
+        let mut frames = Vec::with_capacity(n_frames);
+        self.raw_frames(&x, 0, 0, &pitch_frames, &mut frames);
+        finish_frames(&mut frames, self.reference_peak);
         let kinds: Vec<SegmentKind> = frames.iter().map(|f| f.kind).collect();
         let segments = segments_from_frames(&kinds, HOP_S, duration_s);
         if !progress(0.9) {
+            self.x_analysis = x;
             return Err(cancelled());
         }
-        let pulses = self.pulses(&frames);
+        let mut epochs = Vec::new();
+        find_epochs(&x, 0, x.len(), &frames, 0, &mut self.values, &mut epochs);
+        let mut pulses = Vec::with_capacity(epochs.len());
+        for pair in epochs.chunks(2) {
+            self.pulse_pair(&x, 0, pair[0], pair.get(1).copied(), &mut pulses);
+        }
+        self.x_analysis = x;
         progress(1.0);
         Ok(Analysis { sample_rate_hz, duration_s, segments, pulses, frames })
     }
 
-    fn resample_input(&mut self, samples: &[f32], rate: u32) -> Result<()> {
+    /// The input resampler for `rate`, designed on first use and kept while the rate stays.
+    pub(crate) fn input_resampler(&mut self, rate: u32) -> Result<&Resampler> {
         let reuse = matches!(&self.input_resampler, Some(r) if r.in_rate_hz() == rate);
         if !reuse {
             let passband = (0.45 * rate as f64).min(self.settings.band_max_khz * 1000.0);
             self.input_resampler = Some(Resampler::new(rate, ANALYSIS_RATE_HZ, passband)?);
         }
-        if let Some(r) = &self.input_resampler {
-            r.process(samples, &mut self.x_analysis);
-        }
+        Ok(self.input_resampler.as_ref().expect("designed above"))
+    }
+
+    fn resample_input(&mut self, samples: &[f32], rate: u32) -> Result<()> {
+        let mut out = std::mem::take(&mut self.x_analysis);
+        self.input_resampler(rate)?.process(samples, &mut out);
+        self.x_analysis = out;
         Ok(())
     }
 
-    fn acoustic_frames(&mut self, pitch: &[PitchFrame]) -> Vec<AcousticFrame> {
+    /// Appends the frames `first .. first + pitch.len()` (with their pitch `pitch`) to `out`,
+    /// their spectra from `x`, the analysis-rate signal from sample `x0` on; levels stay in
+    /// dB full scale and kinds say only voiced or not until [`finish_frames`]. `first` must
+    /// be even: frames are transformed in (even, odd) pairs, as for the whole signal.
+    pub(crate) fn raw_frames(
+        &mut self,
+        x: &[f32],
+        x0: usize,
+        first: usize,
+        pitch: &[PitchFrame],
+        out: &mut Vec<AcousticFrame>,
+    ) {
         let hop = (HOP_S * ANALYSIS_RATE_HZ as f64).round() as usize;
-        let mut spectra = Vec::with_capacity(pitch.len() + 1);
-        for i in (0..pitch.len()).step_by(2) {
-            let (a, b) =
-                self.frames.frame_pair(&self.x_analysis, i * hop + hop / 2, (i + 1) * hop + hop / 2, hop);
-            spectra.push(a);
-            spectra.push(b);
+        let centre = |i: usize| (i * hop + hop / 2).saturating_sub(x0);
+        for (k, pair) in pitch.chunks(2).enumerate() {
+            let i = first + 2 * k;
+            let (a, b) = self.frames.frame_pair(x, centre(i), centre(i + 1), hop);
+            for (j, (p, s)) in pair.iter().zip([a, b]).enumerate() {
+                out.push(AcousticFrame {
+                    t_s: ((i + j) as f64 + 0.5) * HOP_S,
+                    level_db: s.level_dbfs,
+                    periodicity: p.periodicity,
+                    f0_hz: p.f0_hz,
+                    centroid_khz: s.centroid_khz,
+                    high_band_ratio: s.high_band_ratio,
+                    kind: if p.f0_hz > 0.0 { SegmentKind::Voiced } else { SegmentKind::Unvoiced },
+                });
+            }
         }
-        spectra.truncate(pitch.len());
-        // A full-scale sine of amplitude `peak` has RMS peak/√2.
-        let reference_db = if self.reference_peak > 0.0 {
-            20.0 * (self.reference_peak as f64 / std::f64::consts::SQRT_2).log10()
-        } else {
-            f64::NEG_INFINITY
-        };
-        let max_db = spectra.iter().map(|s| s.level_dbfs).fold(reference_db, f64::max);
-        // Digital silence (below −160 dBFS: true zeros and filter round-off) is silence whatever the
-        // loudest frame is; everything else is judged relative to the recording itself.
-        let relative: Vec<f64> = spectra
-            .iter()
-            .map(|s| if s.level_dbfs < DIGITAL_SILENCE_DBFS { SILENT_DB } else { s.level_dbfs - max_db })
-            .collect();
-        let threshold = silence_threshold_db(&relative);
-        let voiced: Vec<bool> = pitch.iter().map(|p| p.f0_hz > 0.0).collect();
-        let kinds = classify_frames(&voiced, &relative, threshold);
-        (0..pitch.len())
-            .map(|i| AcousticFrame {
-                t_s: (i as f64 + 0.5) * HOP_S,
-                level_db: if relative[i].is_finite() { relative[i].max(-200.0) } else { -200.0 },
-                periodicity: pitch[i].periodicity,
-                f0_hz: pitch[i].f0_hz,
-                centroid_khz: spectra[i].centroid_khz,
-                high_band_ratio: spectra[i].high_band_ratio,
-                kind: kinds[i],
-            })
-            .collect()
     }
 
-    /// Glottal pulses through each voiced run: epochs one local period apart, each
-    /// snapped to the waveform's main excitation peak within ±20–25 % of a period.
-    fn pulses(&mut self, frames: &[AcousticFrame]) -> Vec<Pulse> {
+    /// Moments of epochs `a` and `b` (one transform) of `x`, the analysis-rate signal from
+    /// sample `x0` on, appended to `out` as pulses.
+    pub(crate) fn pulse_pair(
+        &mut self,
+        x: &[f32],
+        x0: usize,
+        a: Epoch,
+        b: Option<Epoch>,
+        out: &mut Vec<Pulse>,
+    ) {
         let rate = ANALYSIS_RATE_HZ as f64;
-        let hop = HOP_S * rate;
-        let x = &self.x_analysis;
-        // (epoch in samples, period in samples, first sample, length) per pulse.
-        let mut epochs: Vec<(f64, f64, usize, usize)> = Vec::new();
-        let mut values = Vec::new();
-        let mut i = 0;
-        while i < frames.len() {
-            if frames[i].kind != SegmentKind::Voiced {
-                i += 1;
-                continue;
-            }
-            let i0 = i;
-            while i < frames.len() && frames[i].kind == SegmentKind::Voiced {
-                i += 1;
-            }
-            let run = &frames[i0..i];
-            let s0 = (i0 as f64 * hop) as usize;
-            let s1 = ((i as f64 * hop) as usize).min(x.len());
-            // Period in samples at sample position `pos`, from the run's f0 contour.
-            let period_at = |pos: usize| -> f64 {
-                let fpos = (pos as f64 / hop - 0.5 - i0 as f64).clamp(0.0, (run.len() - 1) as f64);
-                let k = fpos.floor() as usize;
-                let k1 = (k + 1).min(run.len() - 1);
-                let w = fpos - k as f64;
-                let f0 = run[k].f0_hz * (1.0 - w) + run[k1].f0_hz * w;
-                rate / f0
-            };
-            let sign = dominant_polarity(&x[s0..s1], period_at(s0));
-            // Anchor on the main excitation peak of the first period: the sample whose comb
-            // of up to four successive periods sums highest, so a one-off transient at the
-            // start of the run (an onset click, the edge of a live window) cannot win.
-            let t0 = period_at(s0);
-            let first_end = (s0 + t0.ceil() as usize).min(s1).max(s0 + 1).min(x.len());
-            let teeth = (((s1 - s0) as f64 / t0) as usize).clamp(1, 4);
-            let mut offsets = [0usize; 4];
-            for (k, o) in offsets.iter_mut().enumerate().take(teeth) {
-                *o = (k as f64 * t0).round() as usize;
-            }
-            let comb = |j: usize| -> f32 {
-                offsets[..teeth].iter().map(|&o| x.get(j + o).map_or(0.0, |v| sign * v)).sum()
-            };
-            let mut e = s0;
-            let mut best = f32::NEG_INFINITY;
-            for j in s0..first_end {
-                let c = comb(j);
-                if c > best {
-                    best = c;
-                    e = j;
-                }
-            }
-            // Exact epoch time in samples (sub-sample), `e` its integer part for indexing.
-            let mut t_e = e as f64;
-            let lead = (0.1 * t0).round() as usize;
-            loop {
-                let t = period_at(e);
-                let step = next_period(x, e, t, &mut values);
-                let period = step.unwrap_or(t);
-                let len = period.round().max(1.0) as usize;
-                // The pulse's window opens a tenth of a period before the excitation peak,
-                // where the previous pulse has decayed: a rectangular cut there barely
-                // changes the spectrum, whereas a cut through the peak makes one sample of
-                // epoch jitter move the moments.
-                // (One lead per run, so successive pulses still tile without overlap.)
-                if e >= lead && e - lead + len <= x.len() {
-                    epochs.push((t_e - lead as f64, period, e - lead, len));
-                }
-                match step {
-                    Some(p) if (t_e + p).round() < s1 as f64 => {
-                        t_e += p;
-                        e = t_e.round() as usize;
-                    }
-                    _ => break,
-                }
+        let (ma, mb) = self.moments.pulse_pair(x, (a.2 - x0, a.3), b.map(|b| (b.2 - x0, b.3)));
+        for (ep, m) in [(Some(a), ma), (b, mb)] {
+            if let (Some((t_e, period, _, _)), Some(m)) = (ep, m) {
+                let period_s = period / rate;
+                out.push(Pulse {
+                    t_s: t_e / rate,
+                    period_s,
+                    f0_hz: 1.0 / period_s,
+                    mean_khz: m.mean_khz,
+                    variance_khz2: m.variance_khz2,
+                });
             }
         }
-        // Moments two pulses per transform.
-        let mut out = Vec::with_capacity(epochs.len());
-        for pair in epochs.chunks(2) {
-            let (a, b) = (pair[0], pair.get(1).copied());
-            let (ma, mb) = self.moments.pulse_pair(x, (a.2, a.3), b.map(|b| (b.2, b.3)));
-            for (ep, m) in [(Some(a), ma), (b, mb)] {
-                if let (Some((t_e, period, _, _)), Some(m)) = (ep, m) {
-                    let period_s = period / rate;
-                    out.push(Pulse {
-                        t_s: t_e / rate,
-                        period_s,
-                        f0_hz: 1.0 / period_s,
-                        mean_khz: m.mean_khz,
-                        variance_khz2: m.variance_khz2,
-                    });
-                }
+    }
+
+    /// Samples a pulse's moments read: the pre-emphasis predecessor and at most one FFT length.
+    pub(crate) fn moment_span(&self) -> usize {
+        self.moments.n_fft() + 1
+    }
+}
+
+/// (epoch in samples, period in samples, first sample, length) of one pulse.
+pub(crate) type Epoch = (f64, f64, usize, usize);
+
+/// Levels relative to the loudest frame (or `reference_peak`), the adaptive silence threshold
+/// and the frame kinds, for frames made by [`Analyzer::raw_frames`].
+pub(crate) fn finish_frames(frames: &mut [AcousticFrame], reference_peak: f32) {
+    // A full-scale sine of amplitude `peak` has RMS peak/√2.
+    let reference_db = if reference_peak > 0.0 {
+        20.0 * (reference_peak as f64 / std::f64::consts::SQRT_2).log10()
+    } else {
+        f64::NEG_INFINITY
+    };
+    let max_db = frames.iter().map(|f| f.level_db).fold(reference_db, f64::max);
+    // Digital silence (below −160 dBFS: true zeros and filter round-off) is silence whatever the
+    // loudest frame is; everything else is judged relative to the recording itself.
+    let relative: Vec<f64> = frames
+        .iter()
+        .map(|f| if f.level_db < DIGITAL_SILENCE_DBFS { SILENT_DB } else { f.level_db - max_db })
+        .collect();
+    let threshold = silence_threshold_db(&relative);
+    let voiced: Vec<bool> = frames.iter().map(|f| f.f0_hz > 0.0).collect();
+    let kinds = classify_frames(&voiced, &relative, threshold);
+    for ((f, r), kind) in frames.iter_mut().zip(relative).zip(kinds) {
+        f.level_db = if r.is_finite() { r.max(-200.0) } else { -200.0 };
+        f.kind = kind;
+    }
+}
+
+/// Glottal pulses through each voiced run of `frames` (frame `first` onwards): epochs one
+/// local period apart, each snapped to the waveform's main excitation peak within ±20–25 %
+/// of a period. `x` holds the analysis-rate signal from sample `x0` on, far enough around
+/// the runs for every read (the whole signal, or a block with margins); `total` is the
+/// whole signal's length. Positions are absolute, so a block gives the whole signal's bits.
+pub(crate) fn find_epochs(
+    x: &[f32],
+    x0: usize,
+    total: usize,
+    frames: &[AcousticFrame],
+    first: usize,
+    values: &mut Vec<f64>,
+    epochs: &mut Vec<Epoch>,
+) {
+    let rate = ANALYSIS_RATE_HZ as f64;
+    let hop = HOP_S * rate;
+    let at = |j: usize| j.checked_sub(x0).and_then(|r| x.get(r)).copied();
+    let mut i = 0;
+    while i < frames.len() {
+        if frames[i].kind != SegmentKind::Voiced {
+            i += 1;
+            continue;
+        }
+        let i0 = i;
+        while i < frames.len() && frames[i].kind == SegmentKind::Voiced {
+            i += 1;
+        }
+        let run = &frames[i0..i];
+        // Absolute frame indices of the run's ends.
+        let (g0, g1) = (first + i0, first + i);
+        let s0 = (g0 as f64 * hop) as usize;
+        let s1 = ((g1 as f64 * hop) as usize).min(total);
+        // Period in samples at sample position `pos`, from the run's f0 contour.
+        let period_at = |pos: usize| -> f64 {
+            let fpos = (pos as f64 / hop - 0.5 - g0 as f64).clamp(0.0, (run.len() - 1) as f64);
+            let k = fpos.floor() as usize;
+            let k1 = (k + 1).min(run.len() - 1);
+            let w = fpos - k as f64;
+            let f0 = run[k].f0_hz * (1.0 - w) + run[k1].f0_hz * w;
+            rate / f0
+        };
+        let sign = dominant_polarity(&x[s0 - x0..(s1 - x0).min(x.len())], period_at(s0));
+        // Anchor on the main excitation peak of the first period: the sample whose comb
+        // of up to four successive periods sums highest, so a one-off transient at the
+        // start of the run (an onset click, the edge of a live window) cannot win.
+        let t0 = period_at(s0);
+        let first_end = (s0 + t0.ceil() as usize).min(s1).max(s0 + 1).min(total);
+        let teeth = (((s1 - s0) as f64 / t0) as usize).clamp(1, 4);
+        let mut offsets = [0usize; 4];
+        for (k, o) in offsets.iter_mut().enumerate().take(teeth) {
+            *o = (k as f64 * t0).round() as usize;
+        }
+        let comb =
+            |j: usize| -> f32 { offsets[..teeth].iter().map(|&o| at(j + o).map_or(0.0, |v| sign * v)).sum() };
+        let mut e = s0;
+        let mut best = f32::NEG_INFINITY;
+        for j in s0..first_end {
+            let c = comb(j);
+            if c > best {
+                best = c;
+                e = j;
             }
         }
-        out
+        // Exact epoch time in samples (sub-sample), `e` its integer part for indexing.
+        let mut t_e = e as f64;
+        let lead = (0.1 * t0).round() as usize;
+        loop {
+            let t = period_at(e);
+            let step = next_period(x, e - x0, t, values);
+            let period = step.unwrap_or(t);
+            let len = period.round().max(1.0) as usize;
+            // The pulse's window opens a tenth of a period before the excitation peak,
+            // where the previous pulse has decayed: a rectangular cut there barely
+            // changes the spectrum, whereas a cut through the peak makes one sample of
+            // epoch jitter move the moments.
+            // (One lead per run, so successive pulses still tile without overlap.)
+            if e >= lead && e - lead + len <= total {
+                epochs.push((t_e - lead as f64, period, e - lead, len));
+            }
+            match step {
+                Some(p) if (t_e + p).round() < s1 as f64 => {
+                    t_e += p;
+                    e = t_e.round() as usize;
+                }
+                _ => break,
+            }
+        }
     }
 }
 
@@ -325,44 +390,64 @@ fn dominant_polarity(x: &[f32], period: f64) -> f32 {
 
 /// One-pole DC blocker (−3 dB near 8 Hz at 10 kHz): a DC offset must not move the moments.
 fn dc_block(x: &mut [f32]) {
-    let mut prev_in = x.first().copied().unwrap_or(0.0);
-    let mut prev_out = 0.0f32;
+    dc_block_from(x, None, 0.0);
+}
+
+/// [`dc_block`] continuing from a previous block's last input and output (`None` at the
+/// start: the first sample is its own predecessor); returns the state after `x`.
+pub(crate) fn dc_block_from(x: &mut [f32], prev_in: Option<f32>, prev_out: f32) -> (Option<f32>, f32) {
+    let Some(mut prev_in) = prev_in.or(x.first().copied()) else {
+        return (None, prev_out);
+    };
+    let mut prev_out = prev_out;
     for v in x.iter_mut() {
         let y = *v - prev_in + 0.995 * prev_out;
         prev_in = *v;
         prev_out = y;
         *v = y;
     }
+    (Some(prev_in), prev_out)
 }
 
-fn cancelled() -> Error {
+pub(crate) fn cancelled() -> Error {
     Error::InvalidInput("analysis cancelled".into())
 }
 
 /// Reject what cannot be analysed, naming the problem.
 pub fn validate(samples: &[f32], sample_rate_hz: u32) -> Result<()> {
+    validate_rate(sample_rate_hz)?;
+    if samples.is_empty() {
+        return Err(Error::InvalidInput("there are no samples".into()));
+    }
+    validate_block(samples, 0, sample_rate_hz)
+}
+
+pub(crate) fn validate_rate(sample_rate_hz: u32) -> Result<()> {
     if !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&sample_rate_hz) {
         return Err(Error::InvalidInput(format!(
             "sample rate {sample_rate_hz} Hz is outside the supported {MIN_RATE_HZ}–{MAX_RATE_HZ} Hz"
         )));
     }
-    if samples.is_empty() {
-        return Err(Error::InvalidInput("there are no samples".into()));
-    }
+    Ok(())
+}
+
+/// The sample checks of [`validate`] for `samples`, which start at sample `offset` of the input.
+pub(crate) fn validate_block(samples: &[f32], offset: usize, sample_rate_hz: u32) -> Result<()> {
     // Chunk by chunk without early exit (vectorises); the position only for a failing chunk.
     // Beyond non-finite samples, finite ones near f32::MAX are refused too (found by
     // fuzzing: they overflow frame energies to inf and spectral centroids to NaN).
     const CHUNK: usize = 256;
     let unusable = |v: &f32| v.is_nan() || v.abs() > MAX_ABS_SAMPLE;
     let bad_chunk = samples.chunks(CHUNK).position(|c| c.iter().fold(false, |bad, v| bad | unusable(v)));
-    if let Some(i) =
+    if let Some(k) =
         bad_chunk.and_then(|c| samples[c * CHUNK..].iter().position(unusable).map(|i| c * CHUNK + i))
     {
+        let i = offset + k;
         let at_s = i as f64 / sample_rate_hz as f64;
-        return Err(Error::InvalidInput(if samples[i].is_finite() {
+        return Err(Error::InvalidInput(if samples[k].is_finite() {
             format!(
                 "sample {i} (at {at_s:.3} s) is {}, far outside the ±1 range of audio (limit ±{MAX_ABS_SAMPLE})",
-                samples[i]
+                samples[k]
             )
         } else {
             format!("sample {i} (at {at_s:.3} s) is not a finite number")

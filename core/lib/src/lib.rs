@@ -17,6 +17,7 @@ pub mod pitch;
 pub mod render;
 pub mod resample;
 pub mod segment;
+pub mod stream;
 pub mod surface;
 pub mod timeline;
 pub mod train;
