@@ -40,12 +40,31 @@ function markerBox(at: { x: number; y: number }): Rect {
 let staticPaintFrame = -1;
 
 /**
+ * Plans made ahead of their frame, one per task: a view whose data changed plans in a task of
+ * its own (a 10-minute file's timeline plan is 36 000 frames a curve) and paints in the next
+ * animation frame, so the plan, the page's layout and the painting do not add up in one task.
+ */
+const planQueue: (() => void)[] = [];
+const planChannel = new MessageChannel();
+planChannel.port1.onmessage = () => {
+  planQueue.shift()?.();
+  if (planQueue.length > 0) planChannel.port2.postMessage(null);
+};
+function queuePlan(job: () => void): void {
+  planQueue.push(job);
+  if (planQueue.length === 1) planChannel.port2.postMessage(null);
+}
+
+/**
  * A canvas with a cached static layer. `plan(width, height)` is called when the data or the
  * size changed; `paintStatic` and `paintOverlay` draw a plan in CSS pixels.
  */
 class LayeredCanvas<P extends { width: number; height: number }> {
   private readonly layer = document.createElement('canvas');
   private current: P | null = null;
+  /** A plan made ahead for the changed data (queuePlan), with the CSS size it was made for. */
+  private ahead: { plan: P; width: number; height: number } | null = null;
+  private planQueued = false;
   private staticDirty = true;
   private frame = 0;
   private cssSize = { width: 0, height: 0 };
@@ -73,10 +92,25 @@ class LayeredCanvas<P extends { width: number; height: number }> {
     return this.current;
   }
 
-  /** The data changed: re-plan and repaint everything. */
+  /** The data changed: re-plan (ahead, in a task of its own) and repaint everything. */
   invalidate(): void {
     this.staticDirty = true;
+    this.ahead = null;
+    if (!this.planQueued) {
+      this.planQueued = true;
+      queuePlan(() => {
+        this.planQueued = false;
+        if (!this.staticDirty || this.ahead) return;
+        const { width, height } = this.cssNow();
+        this.ahead = { plan: this.makePlan(width, height), width, height };
+      });
+    }
     this.schedule();
+  }
+
+  /** The canvas' CSS size now, whole pixels, at least 1. */
+  private cssNow(): { width: number; height: number } {
+    return { width: Math.max(1, Math.round(this.canvas.clientWidth)), height: Math.max(1, Math.round(this.canvas.clientHeight)) };
   }
 
   /** Only the overlay changed. */
@@ -116,8 +150,7 @@ class LayeredCanvas<P extends { width: number; height: number }> {
   /** Draws now; in an animation frame (`frameTime`) a static repaint waits if another view did one this frame. */
   private draw(frameTime?: number): void {
     const ratio = window.devicePixelRatio || 1;
-    const width = Math.max(1, Math.round(this.canvas.clientWidth));
-    const height = Math.max(1, Math.round(this.canvas.clientHeight));
+    const { width, height } = this.cssNow();
     const needsStatic = width !== this.cssSize.width || height !== this.cssSize.height || this.staticDirty || !this.current;
     if (needsStatic && frameTime !== undefined) {
       if (staticPaintFrame === frameTime) {
@@ -132,7 +165,11 @@ class LayeredCanvas<P extends { width: number; height: number }> {
         c.width = Math.round(width * ratio);
         c.height = Math.round(height * ratio);
       }
-      this.current = this.makePlan(width, height);
+      const ahead = this.ahead;
+      // A plan made ahead is brought to the present time and pointer.
+      this.current =
+        ahead && ahead.width === width && ahead.height === height ? this.refreshOverlay(ahead.plan) : this.makePlan(width, height);
+      this.ahead = null;
       const lctx = this.layer.getContext('2d');
       if (lctx) {
         lctx.setTransform(ratio, 0, 0, ratio, 0, 0);
