@@ -38,6 +38,22 @@ function micErrorOf(e: unknown): MicError {
   return new MicError('failed', `${MIC_MESSAGES.failed} (${e instanceof Error ? e.message : String(e)})`);
 }
 
+/**
+ * Chromium's audio clock jumps by a few device buffers (7–28 quanta seen) during the first
+ * tens of milliseconds of a new context; a capture node running then counts those as lost.
+ * The capture node is made and connected once the clock has run this long (never waiting more than
+ * CLOCK_WAIT_MAX_MS, so a context that does not start does not hang the page).
+ */
+const CLOCK_SETTLE_S = 0.2;
+const CLOCK_WAIT_MAX_MS = 2000;
+
+async function clockSettled(context: AudioContext): Promise<void> {
+  const until = performance.now() + CLOCK_WAIT_MAX_MS;
+  while (context.currentTime < CLOCK_SETTLE_S && performance.now() < until) {
+    await new Promise((resolve) => setTimeout(resolve, 20));
+  }
+}
+
 export class Microphone {
   private stopped = false;
 
@@ -65,10 +81,11 @@ export class Microphone {
     const context = new AudioContext({ latencyHint: 'interactive' });
     try {
       await context.audioWorklet.addModule(workletUrl);
+      if (context.state !== 'running') await context.resume();
+      await clockSettled(context);
       const source = context.createMediaStreamSource(stream);
       const node = new AudioWorkletNode(context, 'lipsurf-capture', { numberOfInputs: 1, numberOfOutputs: 0 });
       source.connect(node);
-      if (context.state !== 'running') await context.resume();
       const mic = new Microphone(context, stream, node, source);
       for (const track of stream.getAudioTracks()) {
         track.addEventListener('ended', () => {
