@@ -1,6 +1,7 @@
 // Small pure helpers the plans share: linear maps from data to CSS pixels, runs of pulses,
 // and the pulse sounding at a time.
 
+import type { SurfaceTrack } from '../../shared/protocol.ts';
 import { niceTicks, tickLabel, type Axis, type Margins, type Range, type Rect } from '../plot.ts';
 
 /** A linear map from a data interval onto a pixel interval (which may run backwards). */
@@ -107,4 +108,47 @@ export function trackKey(track: object | null, ...parts: readonly (number | stri
     trackSerials.set(track, serial);
   }
   return `track ${serial} ${parts.join(' ')}`;
+}
+
+/** A track in CSS pixels: its finite pulses' points (interleaved x, y), their pulse indices, the runs. */
+export interface PlacedTrack {
+  points: Float32Array;
+  pulse: Int32Array;
+  /** Point indices where a voiced run starts (after a gap or a pulse the model could not place). */
+  runStarts: number[];
+}
+
+/**
+ * The finite pulses of `track` mapped to CSS pixels by `toX` (mean) and `toY` (variance),
+ * first clamped into the maps' domains when `clamp` (as the surfaces read a track). The maps'
+ * arithmetic is inlined: a 10-minute file has 20 000 pulses, placed once, in cold code.
+ */
+export function placeTrack(track: Pick<SurfaceTrack, 't_s' | 'period_s' | 'xy'> | null, toX: LinearMap, toY: LinearMap, clamp: boolean): PlacedTrack {
+  const n = track ? Math.min(track.t_s.length, track.period_s.length, track.xy.length / 2) : 0;
+  const points = new Float32Array(2 * n);
+  const pulse = new Int32Array(n);
+  const runStarts: number[] = [];
+  const { min: x0, max: x1 } = toX.domain;
+  const { min: y0, max: y1 } = toY.domain;
+  let kept = 0;
+  let broken = true;
+  for (let i = 0; i < n; i++) {
+    let m = track!.xy[2 * i]!;
+    let v = track!.xy[2 * i + 1]!;
+    if (!(Number.isFinite(m) && Number.isFinite(v))) {
+      broken = true;
+      continue;
+    }
+    if (broken || startsRun(track!.t_s, track!.period_s, i)) runStarts.push(kept);
+    broken = false;
+    if (clamp) {
+      m = Math.min(x1, Math.max(x0, m));
+      v = Math.min(y1, Math.max(y0, v));
+    }
+    points[2 * kept] = toX.pxFrom + (m - x0) * toX.scale;
+    points[2 * kept + 1] = toY.pxFrom + (v - y0) * toY.scale;
+    pulse[kept] = i;
+    kept++;
+  }
+  return { points: points.slice(0, 2 * kept), pulse: pulse.slice(0, kept), runStarts };
 }

@@ -9,7 +9,7 @@
 import type { ModelViewColumns, SurfaceTrack } from '../../shared/protocol.ts';
 import type { Axis, Margins, Range, Rect } from '../plot.ts';
 import { soundColor, SOUND_WORDS, PARAMS } from './colors.ts';
-import { axisOf, indexOfPulse, innerArea, linearMap, padded, pulseAt, startsRun, trackKey } from './geometry.ts';
+import { axisOf, indexOfPulse, innerArea, linearMap, padded, placeTrack, pulseAt, trackKey } from './geometry.ts';
 
 export const MOMENT_MARGINS: Margins = { left: 52, right: 16, top: 14, bottom: 40 };
 
@@ -213,31 +213,9 @@ export function momentPlanePlan(
   }
 
   // The track, one polyline per voiced run.
-  const n = track ? Math.min(track.t_s.length, track.period_s.length, track.xy.length / 2) : 0;
-  const points = new Float32Array(2 * n);
-  const pulse = new Int32Array(n);
-  const runStarts: number[] = [];
-  let kept = 0;
-  let broken = true;
-  for (let i = 0; i < n; i++) {
-    const m = track!.xy[2 * i]!;
-    const v = track!.xy[2 * i + 1]!;
-    if (!(Number.isFinite(m) && Number.isFinite(v))) {
-      broken = true;
-      continue;
-    }
-    if (broken || startsRun(track!.t_s, track!.period_s, i)) runStarts.push(kept);
-    broken = false;
-    // The maps inlined (20 000 pulses, run once, cold): the same arithmetic as toX and toY.
-    points[2 * kept] = toX.pxFrom + (m - xRange.min) * toX.scale;
-    points[2 * kept + 1] = toY.pxFrom + (v - yRange.min) * toY.scale;
-    pulse[kept] = i;
-    kept++;
-  }
+  const placed = placeTrack(track, toX, toY, false);
   const trackPlan: TrackPlan = {
-    points: points.slice(0, 2 * kept),
-    pulse: pulse.slice(0, kept),
-    runStarts,
+    ...placed,
     key: trackKey(track, 'plane', xRange.min, xRange.max, yRange.min, yRange.max, area.x, area.y, area.width, area.height),
   };
 

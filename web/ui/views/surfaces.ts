@@ -5,7 +5,7 @@
 import type { ModelViewColumns, SurfaceTrack } from '../../shared/protocol.ts';
 import type { Axis, Margins, Rect } from '../plot.ts';
 import { heatColor, PARAMS, type ParamName, type Rgb } from './colors.ts';
-import { axisOf, indexOfPulse, innerArea, linearMap, pulseAt, startsRun, trackKey, type LinearMap } from './geometry.ts';
+import { axisOf, indexOfPulse, innerArea, linearMap, placeTrack, pulseAt, trackKey, type PlacedTrack } from './geometry.ts';
 
 export const HEAT_MARGINS: Margins = { left: 40, right: 40, top: 20, bottom: 30 };
 
@@ -83,47 +83,11 @@ export function heatMapCurrent(plan: HeatMapPlan, input: HeatMapInput): HeatMapP
   return { x: plan.track[2 * k]!, y: plan.track[2 * k + 1]!, value: track.values[4 * i + p] ?? NaN };
 }
 
-/** A track placed on a heat map: CSS-pixel points (clamped into R), their pulses, the runs. */
-interface PlacedTrack {
-  key: string;
-  points: Float32Array;
-  pulse: Int32Array;
-  runStarts: number[];
-}
-
 /**
  * The last track placed: the four heat maps of a file place the same track on the same R at
  * the same size (the same key), so three of them take the first one's points.
  */
-let lastPlaced: PlacedTrack | null = null;
-
-/** The track's finite pulses clamped into R (as the surfaces read them) and mapped to CSS pixels. */
-function placeTrack(track: SurfaceTrack | null, key: string, toX: LinearMap, toY: LinearMap): PlacedTrack {
-  const n = track ? Math.min(track.t_s.length, track.xy.length / 2) : 0;
-  const points = new Float32Array(2 * n);
-  const pulse = new Int32Array(n);
-  const runStarts: number[] = [];
-  // The maps inlined (20 000 pulses, run once, cold): the same arithmetic as toX and toY.
-  const { min: x0, max: x1 } = toX.domain;
-  const { min: y0, max: y1 } = toY.domain;
-  let kept = 0;
-  let broken = true;
-  for (let i = 0; i < n; i++) {
-    const m = track!.xy[2 * i]!;
-    const v = track!.xy[2 * i + 1]!;
-    if (!(Number.isFinite(m) && Number.isFinite(v))) {
-      broken = true;
-      continue;
-    }
-    if (broken || startsRun(track!.t_s, track!.period_s, i)) runStarts.push(kept);
-    broken = false;
-    pulse[kept] = i;
-    points[2 * kept] = toX.pxFrom + (Math.min(x1, Math.max(x0, m)) - x0) * toX.scale;
-    points[2 * kept + 1] = toY.pxFrom + (Math.min(y1, Math.max(y0, v)) - y0) * toY.scale;
-    kept++;
-  }
-  return { key, points: points.slice(0, 2 * kept), pulse: pulse.slice(0, kept), runStarts };
-}
+let lastPlaced: (PlacedTrack & { key: string }) | null = null;
 
 export function heatMapPlan(input: HeatMapInput, width: number, height: number, margins = HEAT_MARGINS): HeatMapPlan {
   const { model, track, param } = input;
@@ -143,7 +107,7 @@ export function heatMapPlan(input: HeatMapInput, width: number, height: number, 
   }
 
   const key = trackKey(track, 'heat', xRange.min, xRange.max, yRange.min, yRange.max, area.x, area.y, area.width, area.height);
-  const placed = lastPlaced?.key === key ? lastPlaced : (lastPlaced = placeTrack(track, key, toX, toY));
+  const placed = lastPlaced?.key === key ? lastPlaced : (lastPlaced = { key, ...placeTrack(track, toX, toY, true) });
   const bar: Rect = { x: area.x + area.width + 10, y: area.y, width: 8, height: area.height };
   const toBar = linearMap({ min: -1, max: 1 }, bar.y + bar.height, bar.y);
   const plan: HeatMapPlan = {
