@@ -194,6 +194,7 @@ async function main() {
   };
   const flow = readJson('flow-bench.json');
   const playback = readJson('playback-bench.json');
+  const playbackLong = readJson('playback-long-bench.json');
   const load = readJson('load-bench.json');
   const live = readJson('live-bench.json');
   const train = readJson('train-bench.json');
@@ -237,17 +238,30 @@ async function main() {
         `first paint at ${ms(flow.drop_to_first_paint_ms)}`,
     ]);
   }
+  // Main-thread CPU per display frame (from a trace: it does not grow with the machine's load).
+  const cpuPerFrame = (p) =>
+    p.cpu_per_frame_ms
+      ? `; main-thread CPU per display frame max ${ms(p.cpu_per_frame_ms.max)}, p99 ${ms(p.cpu_per_frame_ms.p99)}, ` +
+        `median ${ms(p.cpu_per_frame_ms.median)}`
+      : '';
   if (playback) {
     rows.push([
       'playback, main thread per frame',
       `tick script max ${ms(playback.work_ms.max)}, p99 ${ms(playback.work_ms.p99)} (target ≤ 8 ms); tick to after rendering max ` +
-        `${ms(playback.frame_ms.max)}, p99 ${ms(playback.frame_ms.p99)}; ${playback.frames} display frames`,
+        `${ms(playback.frame_ms.max)}, p99 ${ms(playback.frame_ms.p99)}; ${playback.frames} display frames${cpuPerFrame(playback)}`,
     ]);
     rows.push([
       'audio-to-picture offset',
       `median ${ms(playback.offset_ms.median)}, p99 |${ms(playback.offset_ms.p99)}|, max |${ms(playback.offset_ms.max)}| ` +
         `(1 frame = ${ms(playback.animation_frame_ms)}); frame shown = frame heard ${playback.frames_behind.same}×, ` +
         `one off ${playback.frames_behind.one}×, more ${playback.frames_behind.more}×`,
+    ]);
+  }
+  if (playbackLong) {
+    rows.push([
+      '  … with a 10-minute file',
+      `tick script max ${ms(playbackLong.work_ms.max)}, p99 ${ms(playbackLong.work_ms.p99)}; tick to after rendering max ` +
+        `${ms(playbackLong.frame_ms.max)}, p99 ${ms(playbackLong.frame_ms.p99)}${cpuPerFrame(playbackLong)}; load ${playbackLong.load?.[0]}`,
     ]);
   }
   rows.push([
