@@ -60,7 +60,7 @@ const WARM_VOWELS: [string, number, number, number][] = [
 ];
 const WARM_RATE_HZ = 48_000;
 
-/** A second of a synthetic vowel: a 120 Hz pulse train through three formant resonators. */
+/** `seconds` of a synthetic vowel: a 120 Hz pulse train through three formant resonators. */
 function syntheticVowel(formants: number[], seconds: number): Float32Array {
   const n = Math.round(seconds * WARM_RATE_HZ);
   let x = new Float32Array(n);
@@ -82,10 +82,11 @@ function syntheticVowel(formants: number[], seconds: number): Float32Array {
 
 /**
  * Runs the live pipeline and a whole training once on synthetic vowels, right after start-up
- * while the page waits for the speaker: WebAssembly functions are compiled on their first
- * call, so without this the first microphone blocks and the first model build pay for it
- * (a first build of 31–122 ms against a median of 5–30 ms on a loaded machine). The results
- * are thrown away; the time it took is kept for the page's figures.
+ * while the page waits for the speaker: the browser compiles WebAssembly functions on their
+ * first call and optimises them once they have run, so without this the first microphone
+ * blocks and the first model build pay for it (first build on a fresh page, load 12 on 2
+ * cores: median 78 ms of 6 without, 19 ms with). The results are thrown away; the time it
+ * took is kept for the page's figures.
  */
 let warmUp_ms = NaN;
 function warmUp(): void {
@@ -142,6 +143,8 @@ interface Stream {
   levelDbfs: number;
   blockEnteredAt_s: number;
   recording: Recording | null;
+  /** Scratch arrays for blocks by length (see blockSamples). */
+  scratch: Map<number, Float32Array>;
   /** Buffers waiting to go back to the worklet (one reused message and transfer list). */
   returning: { message: CaptureReturn; transfer: ArrayBuffer[] };
 }
@@ -173,6 +176,7 @@ function openStream(port: MessagePort, rateHz: number, modelJson: string | null)
     levelDbfs: -Infinity,
     blockEnteredAt_s: 0,
     recording: null,
+    scratch: new Map(),
     returning: { message: { type: 'return', buffers: [] }, transfer: [] },
   };
   stream = s;
@@ -234,9 +238,22 @@ function blockLevelDbfs(x: Float32Array): number {
   return 10 * Math.log10(sum / Math.max(1, x.length) + 1e-12);
 }
 
+/**
+ * The block's samples as an array of their own length: the block fills the front of its
+ * pooled buffer (one quantum normally, more after a stall), so they are copied into a scratch
+ * array of that size, made once per size, instead of a new view per block.
+ */
+function blockSamples(s: Stream, block: CaptureBlock): Float32Array {
+  const { samples, frames } = block;
+  if (frames === samples.length) return samples;
+  let x = s.scratch.get(frames);
+  if (!x) s.scratch.set(frames, (x = new Float32Array(frames)));
+  for (let i = 0; i < frames; i++) x[i] = samples[i]!;
+  return x;
+}
+
 function onBlock(s: Stream, block: CaptureBlock): void {
-  // A block after a stall carries several quanta in the front of its buffer.
-  const x = block.frames === block.samples.length ? block.samples : block.samples.subarray(0, block.frames);
+  const x = blockSamples(s, block);
   const n = s.live.push(x, s.rows, s.mouth);
   const level = blockLevelDbfs(x);
   s.levelDbfs = Math.max(s.levelDbfs, level);
@@ -267,7 +284,9 @@ function onBlock(s: Stream, block: CaptureBlock): void {
     if (rec.takeLive) {
       const k = rec.takeLive.push(x, s.rows, s.takeMouth);
       const room = s.takeRows.length / LIVE_FIELDS - s.takeCount;
-      s.takeRows.set(s.rows.subarray(0, Math.min(k, room) * LIVE_FIELDS), s.takeCount * LIVE_FIELDS);
+      const count = Math.min(k, room) * LIVE_FIELDS;
+      const to = s.takeCount * LIVE_FIELDS;
+      for (let j = 0; j < count; j++) s.takeRows[to + j] = s.rows[j]!;
       s.takeCount += Math.min(k, room);
       if (k > 0) s.quietBlocks = QUIET_BLOCKS_PER_MESSAGE;
     }
