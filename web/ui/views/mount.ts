@@ -65,6 +65,8 @@ class LayeredCanvas<P extends { width: number; height: number }> {
   /** A plan made ahead for the changed data (queuePlan), with the CSS size it was made for. */
   private ahead: { plan: P; width: number; height: number } | null = null;
   private planQueued = false;
+  /** Frames this static repaint has waited for a plan made ahead. */
+  private waits = 0;
   private staticDirty = true;
   private frame = 0;
   private cssSize = { width: 0, height: 0 };
@@ -96,16 +98,20 @@ class LayeredCanvas<P extends { width: number; height: number }> {
   invalidate(): void {
     this.staticDirty = true;
     this.ahead = null;
-    if (!this.planQueued) {
-      this.planQueued = true;
-      queuePlan(() => {
-        this.planQueued = false;
-        if (!this.staticDirty || this.ahead) return;
-        const { width, height } = this.cssNow();
-        this.ahead = { plan: this.makePlan(width, height), width, height };
-      });
-    }
+    this.planAhead();
     this.schedule();
+  }
+
+  /** Queues the making of a plan for the data and size of now, unless one is queued. */
+  private planAhead(): void {
+    if (this.planQueued) return;
+    this.planQueued = true;
+    queuePlan(() => {
+      this.planQueued = false;
+      if (this.ahead) return;
+      const { width, height } = this.cssNow();
+      this.ahead = { plan: this.makePlan(width, height), width, height };
+    });
   }
 
   /** The canvas' CSS size now, whole pixels, at least 1. */
@@ -153,6 +159,17 @@ class LayeredCanvas<P extends { width: number; height: number }> {
     const { width, height } = this.cssNow();
     const needsStatic = width !== this.cssSize.width || height !== this.cssSize.height || this.staticDirty || !this.current;
     if (needsStatic && frameTime !== undefined) {
+      const ahead = this.ahead;
+      const planned = ahead !== null && ahead.width === width && ahead.height === height;
+      // No plan for this size yet: it is made in a task of its own first (twice at most, in
+      // case the size keeps changing; then it is made here).
+      if (!planned && this.waits < 2) {
+        this.waits++;
+        this.ahead = null;
+        this.planAhead();
+        this.schedule();
+        return;
+      }
       if (staticPaintFrame === frameTime) {
         this.schedule();
         return;
@@ -176,6 +193,7 @@ class LayeredCanvas<P extends { width: number; height: number }> {
         this.paintStatic(lctx, this.current);
       }
       this.staticDirty = false;
+      this.waits = 0;
       this.overlayRects = null;
     } else {
       this.current = this.refreshOverlay(this.current);
