@@ -277,7 +277,8 @@ async function main() {
     rows.push([
       'live run, dropped quanta',
       `${live.droppedQuanta} of ${live.quanta} in ${live.run_s} s (target 0; ${live.skippedQuanta} missed by the audio thread, ` +
-        `${live.overwrittenQuanta} overwritten in the worklet ring, deepest backlog ${live.maxBacklogQuanta} of ${live.ringQuanta} quanta)`,
+        `${live.overwrittenQuanta} overwritten in the worklet ring, deepest backlog ${live.maxBacklogQuanta} of ${live.ringQuanta} quanta; ` +
+        `voice worker busy ${(100 * live.workerBusyFraction).toFixed(1)} % of the time)`,
     ]);
     rows.push([
       'live latency, sample → frame',

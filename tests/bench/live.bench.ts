@@ -91,6 +91,8 @@ test('live: a long run on the fake microphone — dropped quanta and latency', a
       overwrittenQuanta: r.dropped.overwritten,
       maxBacklogQuanta: r.dropped.maxBacklog,
       ringQuanta: r.dropped.ringQuanta,
+      /** The voice worker's wall time on the blocks per second of audio (a share of one core, on a loaded machine). */
+      workerBusyFraction: r.dropped.workerBusy_ms / ((r.dropped.quanta * 128 * 1000) / r.dropped.sampleRateHz),
       pulses: r.latency.count,
       latency_ms: { median: r.latency.median_ms, p95: r.latency.p95_ms, max: r.latency.max_ms },
       display_frame_ms: sortedFrames[Math.floor(sortedFrames.length / 2)] ?? NaN,

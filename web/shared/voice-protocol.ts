@@ -127,6 +127,8 @@ export type FromVoiceWorker =
       maxBacklogQuanta: number;
       ringQuanta: number;
       rowsOverflowed: number;
+      /** Wall time the worker spent on the stream's blocks so far (ms): its load, beside the stream's duration. */
+      workerBusy_ms: number;
     }
   /** A recording ended: its samples, and its analysis as a take when it was recorded for a sound. */
   | {

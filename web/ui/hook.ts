@@ -44,7 +44,7 @@ export interface LipsurfLiveHook {
   /** Every latency of the session since Start, from a 0.1 ms histogram (max exact). */
   latencySummary(): { count: number; median_ms: number; p95_ms: number; max_ms: number };
   frameIntervals_ms(): number[];
-  /** Capture health: quanta seen, lost (overwritten + skipped), and the worklet ring's backlog now, at most, and its size. */
+  /** Capture health: quanta seen, lost (overwritten + skipped), the worklet ring's backlog now, at most, and its size; the worker's time. */
   dropped(): {
     quanta: number;
     dropped: number;
@@ -53,6 +53,9 @@ export interface LipsurfLiveHook {
     backlog: number;
     maxBacklog: number;
     ringQuanta: number;
+    /** Wall time the voice worker spent on the stream's blocks (ms). */
+    workerBusy_ms: number;
+    sampleRateHz: number;
   };
   history(): { t_s: number; raw: number[]; smoothed: number[] }[];
   /** readyState of every track of the stream opened last ('ended' once stopped). */

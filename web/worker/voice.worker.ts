@@ -143,6 +143,8 @@ interface Stream {
   levelDbfs: number;
   blockEnteredAt_s: number;
   recording: Recording | null;
+  /** Time spent on the stream's blocks (analysis, model, messages out), ms. */
+  busy_ms: number;
   /** Scratch arrays for blocks by length (see blockSamples). */
   scratch: Map<number, Float32Array>;
   /** Buffers waiting to go back to the worklet (one reused message and transfer list). */
@@ -176,6 +178,7 @@ function openStream(port: MessagePort, rateHz: number, modelJson: string | null)
     levelDbfs: -Infinity,
     blockEnteredAt_s: 0,
     recording: null,
+    busy_ms: 0,
     scratch: new Map(),
     returning: { message: { type: 'return', buffers: [] }, transfer: [] },
   };
@@ -183,9 +186,11 @@ function openStream(port: MessagePort, rateHz: number, modelJson: string | null)
   port.onmessage = (event: MessageEvent<CaptureBlock | CaptureStats>) => {
     const m = event.data;
     if (m.type === 'samples') {
+      const t0 = performance.now();
       try {
         onBlock(s, m);
       } finally {
+        s.busy_ms += performance.now() - t0;
         // The buffer goes back to the worklet's pool whatever happened, in batches.
         giveBack(s, m.samples);
       }
@@ -201,6 +206,7 @@ function openStream(port: MessagePort, rateHz: number, modelJson: string | null)
         maxBacklogQuanta: m.maxBacklogQuanta,
         ringQuanta: m.ringQuanta,
         rowsOverflowed: s.live.overflowed,
+        workerBusy_ms: s.busy_ms,
       });
     }
   };

@@ -55,7 +55,17 @@ let latencyMax_ms = -Infinity;
 const frameIntervals_ms: number[] = [];
 let lastFrame_ms = 0;
 let framesSinceIntervalShown = 0;
-let dropped = { quanta: 0, dropped: 0, overwritten: 0, skipped: 0, backlog: 0, maxBacklog: 0, ringQuanta: 0 };
+let dropped = {
+  quanta: 0,
+  dropped: 0,
+  overwritten: 0,
+  skipped: 0,
+  backlog: 0,
+  maxBacklog: 0,
+  ringQuanta: 0,
+  workerBusy_ms: 0,
+  sampleRateHz: 0,
+};
 /** Smoothed mouth values per pulse, for the test hook (bounded). */
 const history: { t_s: number; raw: number[]; smoothed: number[] }[] = [];
 
@@ -238,6 +248,8 @@ voice.onStats = (s) => {
     backlog: s.backlogQuanta,
     maxBacklog: s.maxBacklogQuanta,
     ringQuanta: s.ringQuanta,
+    workerBusy_ms: s.workerBusy_ms,
+    sampleRateHz: mic?.sampleRateHz ?? 0,
   };
   const seconds = ((s.quanta * 128) / (mic?.sampleRateHz ?? 48000)).toFixed(0);
   $('dropped').textContent =
