@@ -129,10 +129,11 @@ function nativeCli(input) {
   return { ms: median(times), bestMs: Math.min(...times), pulses };
 }
 
-function wasmSize() {
+/** Sizes of a module of dist/assets: `lipsurf_wasm_lite` (first load) or `lipsurf_wasm` (full). */
+function wasmSize(name) {
   const assets = join(root, 'dist', 'assets');
-  const file = readdirSync(assets).find((f) => f.endsWith('.wasm'));
-  if (!file) throw new Error('dist/assets holds no .wasm: vite build did not run');
+  const file = readdirSync(assets).find((f) => f.startsWith(`${name}_bg-`) && f.endsWith('.wasm'));
+  if (!file) throw new Error(`dist/assets holds no ${name} module: vite build did not run`);
   const bytes = readFileSync(join(assets, file));
   return { raw: bytes.length, gzip: gzipSync(bytes, { level: 9 }).length };
 }
@@ -183,7 +184,8 @@ async function main() {
     env: { ...process.env, LIPSURF_BENCH_WAV: input, LIPSURF_BENCH_OUT: resultFile },
   });
   const wasm = JSON.parse(readFileSync(resultFile, 'utf8'));
-  const size = wasmSize();
+  const size = wasmSize('lipsurf_wasm_lite');
+  const fullSize = wasmSize('lipsurf_wasm');
   // The browser benches of the page (tests/bench/flow.bench.ts, app.bench.ts) write next to it.
   const readJson = (name) => {
     try {
@@ -223,7 +225,12 @@ async function main() {
     ],
     ['machine load', `${loadavg().map((l) => l.toFixed(1)).join(' ')} (1/5/15 min) on ${cpus().length} cores`],
     ['pulses', `native ${native.pulses}, WASM ${wasm.pulses}`],
-    ['WASM size', `${size.raw} bytes (${kib(size.raw)}) raw, ${size.gzip} bytes (${kib(size.gzip)}) gzip -9`],
+    ['WASM size, first load', `${size.raw} bytes (${kib(size.raw)}) raw, ${size.gzip} bytes (${kib(size.gzip)}) gzip -9`],
+    [
+      'WASM size, full',
+      `${fullSize.raw} bytes (${kib(fullSize.raw)}) raw, ${fullSize.gzip} bytes (${kib(fullSize.gzip)}) gzip -9 ` +
+        '(Train, Live; fetched by the Animate page for model files, exports, sprite sheets)',
+    ],
   ];
   const ms = (v) => `${Number(v).toFixed(1)} ms`;
   if (flow) {

@@ -1,10 +1,13 @@
 #!/usr/bin/env node
-// Builds the WASM facade (core/wasm) for the browser into web/pkg/:
-//   cargo (profile wasm-release: release optimised for size, wasm32, simd128) → wasm-bindgen
-//   --target web → wasm-opt (binaryen from npm).
+// Builds the WASM facade (core/wasm) for the browser into web/pkg/, twice:
+//   lipsurf_wasm       every feature (Train and Live pages; the Animate page's model files,
+//                      exports and sprite sheets, fetched when first needed)
+//   lipsurf_wasm_lite  without the `full` feature: what the Animate page loads at start-up
+// Each: cargo (wasm32, simd128; profiles wasm-release and wasm-lite of the root Cargo.toml) →
+// wasm-bindgen --target web → wasm-opt (binaryen from npm).
 // cargo decides itself whether Rust sources changed; the bindgen and wasm-opt steps are skipped
 // when the cargo output, the tool versions and the flags are the same as for the last build.
-// Prints the raw and gzipped size of the final module.
+// Prints the raw and gzipped size of the final modules.
 
 import { execFileSync } from 'node:child_process';
 import { createHash } from 'node:crypto';
@@ -16,17 +19,22 @@ import { withCargoBinOnPath } from './setup.mjs';
 
 const root = fileURLToPath(new URL('..', import.meta.url));
 const targetDir = process.env.CARGO_TARGET_DIR ?? join(root, 'target');
-// The root Cargo.toml's [profile.wasm-release]: the first visit downloads and compiles the module.
-const PROFILE = 'wasm-release';
-const cargoWasm = join(targetDir, 'wasm32-unknown-unknown', PROFILE, 'lipsurf_wasm.wasm');
 const outDir = join(root, 'web', 'pkg');
-const outName = 'lipsurf_wasm';
-const finalWasm = join(outDir, `${outName}_bg.wasm`);
-const stampFile = join(outDir, '.build-stamp');
 const wasmOpt = join(root, 'node_modules', 'binaryen', 'bin', 'wasm-opt');
 
+/** The two modules: output name, cargo profile (its own output directory) and feature flags. */
+const BUILDS = [
+  { outName: 'lipsurf_wasm', profile: 'wasm-release', cargoFlags: [] },
+  { outName: 'lipsurf_wasm_lite', profile: 'wasm-lite', cargoFlags: ['--no-default-features'] },
+];
+
+/** The final module of a build in web/pkg/. */
+export const wasmPath = (outName) => join(outDir, `${outName}_bg.wasm`);
+const finalWasm = wasmPath('lipsurf_wasm');
+
 // Features every current browser has; rustc emits them for wasm32 by default (simd128 via
-// .cargo/config.toml), and wasm-opt must be told it may keep and use them.
+// .cargo/config.toml), and wasm-opt must be told it may keep and use them. -Oz instead of -O3
+// saves under 1 % of the gzipped module: the size is decided by rustc's output.
 const WASM_OPT_FLAGS = [
   '-O3',
   '--enable-simd',
@@ -67,6 +75,41 @@ export function formatKiB(bytes) {
   return `${(bytes / 1024).toFixed(1)} KiB`;
 }
 
+function buildOne({ outName, profile, cargoFlags }, versions) {
+  const cargoWasm = join(targetDir, 'wasm32-unknown-unknown', profile, 'lipsurf_wasm.wasm');
+  const args = ['build', '--profile', profile, '--target', 'wasm32-unknown-unknown', '-p', 'lipsurf-wasm', ...cargoFlags];
+  console.log(`build-wasm: cargo ${args.join(' ')}`);
+  run('cargo', args);
+
+  const out = wasmPath(outName);
+  const glue = join(outDir, `${outName}.js`);
+  const stampFile = join(outDir, `.build-stamp-${outName}`);
+  const stamp = createHash('sha256')
+    .update(readFileSync(cargoWasm))
+    .update(versions)
+    .update(WASM_OPT_FLAGS.join(' '))
+    .digest('hex');
+  const upToDate = existsSync(out) && existsSync(glue) && existsSync(stampFile) && readFileSync(stampFile, 'utf8') === stamp;
+  if (upToDate) {
+    console.log(`build-wasm: web/pkg/${outName} is up to date (same cargo output, tools and flags)`);
+  } else {
+    mkdirSync(outDir, { recursive: true });
+    for (const f of [`${outName}.js`, `${outName}.d.ts`, `${outName}_bg.wasm`, `${outName}_bg.wasm.d.ts`, `.build-stamp-${outName}`]) {
+      rmSync(join(outDir, f), { force: true });
+    }
+    console.log(`build-wasm: wasm-bindgen --target web → web/pkg/${outName}`);
+    run('wasm-bindgen', ['--target', 'web', '--out-dir', outDir, '--out-name', outName, cargoWasm]);
+    const before = wasmSizes(out).rawBytes;
+    console.log(`build-wasm: wasm-opt ${WASM_OPT_FLAGS.join(' ')}`);
+    run(process.execPath, [wasmOpt, ...WASM_OPT_FLAGS, out, '-o', out]);
+    console.log(`build-wasm: wasm-opt ${formatKiB(before)} → ${formatKiB(wasmSizes(out).rawBytes)}`);
+    writeFileSync(stampFile, stamp);
+  }
+  const { rawBytes, gzipBytes } = wasmSizes(out);
+  const sizes = `${rawBytes} bytes (${formatKiB(rawBytes)}), gzip ${gzipBytes} bytes (${formatKiB(gzipBytes)})`;
+  console.log(`build-wasm: web/pkg/${outName}_bg.wasm ${sizes}`);
+}
+
 function main() {
   withCargoBinOnPath();
   if (probeFails('wasm-bindgen')) {
@@ -75,39 +118,10 @@ function main() {
   if (!existsSync(wasmOpt)) {
     throw new Error('node_modules/binaryen is missing: run `node scripts/setup.mjs` (or `npm install`) first');
   }
-  console.log(`build-wasm: cargo build --profile ${PROFILE} --target wasm32-unknown-unknown -p lipsurf-wasm`);
-  run('cargo', ['build', '--profile', PROFILE, '--target', 'wasm32-unknown-unknown', '-p', 'lipsurf-wasm']);
-
-  const bindgenVersion = output('wasm-bindgen', ['--version']);
-  const optVersion = output(process.execPath, [wasmOpt, '--version']);
-  const stamp = createHash('sha256')
-    .update(readFileSync(cargoWasm))
-    .update(bindgenVersion)
-    .update(optVersion)
-    .update(WASM_OPT_FLAGS.join(' '))
-    .digest('hex');
-
-  const upToDate =
-    existsSync(finalWasm) &&
-    existsSync(join(outDir, `${outName}.js`)) &&
-    existsSync(stampFile) &&
-    readFileSync(stampFile, 'utf8') === stamp;
-  if (upToDate) {
-    console.log('build-wasm: web/pkg is up to date (same cargo output, tools and flags)');
-  } else {
-    rmSync(outDir, { recursive: true, force: true });
-    mkdirSync(outDir, { recursive: true });
-    console.log(`build-wasm: ${bindgenVersion} --target web → web/pkg/`);
-    run('wasm-bindgen', ['--target', 'web', '--out-dir', outDir, '--out-name', outName, cargoWasm]);
-    const before = wasmSizes(finalWasm).rawBytes;
-    console.log(`build-wasm: wasm-opt ${WASM_OPT_FLAGS.join(' ')}`);
-    run(process.execPath, [wasmOpt, ...WASM_OPT_FLAGS, finalWasm, '-o', finalWasm]);
-    console.log(`build-wasm: wasm-opt ${formatKiB(before)} → ${formatKiB(wasmSizes(finalWasm).rawBytes)}`);
-    writeFileSync(stampFile, stamp);
-  }
-  const { rawBytes, gzipBytes } = wasmSizes(finalWasm);
-  const sizes = `${rawBytes} bytes (${formatKiB(rawBytes)}), gzip ${gzipBytes} bytes (${formatKiB(gzipBytes)})`;
-  console.log(`build-wasm: web/pkg/${outName}_bg.wasm ${sizes}`);
+  // The stamp of the single build before there were two.
+  rmSync(join(outDir, '.build-stamp'), { force: true });
+  const versions = output('wasm-bindgen', ['--version']) + output(process.execPath, [wasmOpt, '--version']);
+  for (const build of BUILDS) buildOne(build, versions);
 }
 
 if (process.argv[1] && fileURLToPath(import.meta.url) === process.argv[1]) {

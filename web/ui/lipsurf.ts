@@ -10,7 +10,8 @@
 // made, so its WASM loads while the user picks a file) that keeps the loaded file's analysis,
 // so `animate()` with another model or other settings re-runs only what changed.
 
-import init, { MouthRenderer } from '../pkg/lipsurf_wasm.js';
+// The first-load build of the facade (the worker loads the full one when it first needs it).
+import init, { MouthRenderer } from '../pkg/lipsurf_wasm_lite.js';
 import { mixToMono } from '../shared/audio.ts';
 import {
   assertNever,
@@ -343,7 +344,7 @@ let compiled: Promise<WebAssembly.Module> | null = null;
 /** The facade's WASM module, fetched and compiled once per page (streaming where the server allows). */
 export function compiledModule(): Promise<WebAssembly.Module> {
   compiled ??= (async () => {
-    const url = new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url);
+    const url = new URL('../pkg/lipsurf_wasm_lite_bg.wasm', import.meta.url);
     const response = await fetch(url);
     if (!response.ok) throw new Error(`the analysis module could not be fetched (${response.status})`);
     try {

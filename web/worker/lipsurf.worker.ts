@@ -4,18 +4,16 @@
 // the page's thread), analyses once per file and analysis settings, then predicts, builds
 // timelines and exports from what it keeps, so a change of model or settings re-runs only the
 // stages it touches. A failed load leaves the previous file's state untouched.
+//
+// Two builds of the facade: the first-load module (lipsurf_wasm_lite: WAV reading, analysis,
+// the built-in model, timelines, model views), which the page compiles at start-up, and the
+// full one (model files, exports, sprite sheets), fetched the first time a request needs it.
+// The worker then moves to the full module: it frees the first one's handles and rebuilds the
+// loaded file's stages from the samples it keeps, so every handle comes from one instance.
 
-import init, {
-  Analyzer,
-  Animation,
-  decode_wav,
-  export_extension,
-  export_mime_type,
-  Model,
-  ModelView,
-  Prediction,
-  type AnalysisResult,
-} from '../pkg/lipsurf_wasm.js';
+import initLite, * as lite from '../pkg/lipsurf_wasm_lite.js';
+import type * as Full from '../pkg/lipsurf_wasm.js';
+import type { AnalysisResult, Analyzer, Animation, Model, ModelView, Prediction } from '../pkg/lipsurf_wasm.js';
 import {
   assertNever,
   transferablesOf,
@@ -55,11 +53,20 @@ function messageOf(e: unknown): string {
 /** The core's WAV reader refused the bytes and the request brought no decoded samples. */
 class NeedsPcm extends Error {}
 
+/**
+ * The facade in use. The first-load module offers a subset of the full one's exports (the
+ * same classes and functions, built from the same sources); the members it lacks are only
+ * called after `useFull()`, which swaps this for the full module.
+ */
+let api = lite as unknown as typeof Full;
+let fullLoaded = false;
+let fullLoading: Promise<void> | null = null;
+
 /** Set by the page's `init` message: the module it compiled, or null to fetch it here. */
 let startInit: (module: WebAssembly.Module | null) => void = () => undefined;
 const ready = new Promise<WebAssembly.Module | null>((resolve) => {
   startInit = resolve;
-}).then((module) => init({ module_or_path: module ?? new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url) }));
+}).then((module) => initLite({ module_or_path: module ?? new URL('../pkg/lipsurf_wasm_lite_bg.wasm', import.meta.url) }));
 ready.then(
   () => post({ type: 'ready' }),
   (e: unknown) =>
@@ -89,6 +96,9 @@ interface FileState {
   current: string;
   prediction: { model: Model; settings: string; value: Prediction } | null;
   animation: Animation | null;
+  /** The model and timeline settings of the last animation (to rebuild it on the full module). */
+  modelKey: ModelJson;
+  settings: TimelineSettingsPatch;
 }
 
 let model: LoadedModel | null = null;
@@ -98,9 +108,58 @@ const analyzers = new Map<string, Analyzer>();
 /** The last model read for the views, kept while requests name the same document. */
 let modelView: { json: ModelJson; view: ModelView } | null = null;
 
+/**
+ * Loads the full module (once) and moves to it: the first module's handles are freed and the
+ * loaded file keeps only its samples and settings, so its stages are rebuilt on the full one.
+ */
+function useFull(): Promise<void> {
+  if (fullLoaded) return Promise.resolve();
+  fullLoading ??= (async () => {
+    const full = await import('../pkg/lipsurf_wasm.js');
+    await full.default({ module_or_path: new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url) });
+    model?.model.free();
+    model = null;
+    modelView?.view.free();
+    modelView = null;
+    for (const a of analyzers.values()) a.free();
+    analyzers.clear();
+    if (file) {
+      freeFile(file);
+      file.analyses.clear();
+      file.prediction = null;
+      file.animation = null;
+    }
+    api = full;
+    fullLoaded = true;
+  })();
+  fullLoading.catch(() => {
+    fullLoading = null; // a failed fetch may be retried by the next request
+  });
+  return fullLoading;
+}
+
+/** Whether `message` needs the full module: a model document, an export or a sprite sheet. */
+function needsFull(message: ToWorker): boolean {
+  switch (message.type) {
+    case 'load':
+    case 'animate':
+      return message.model !== null;
+    case 'model-view':
+      return message.modelJson !== null;
+    case 'export':
+    case 'sprite-sheet':
+      return true;
+    case 'analyze':
+    case 'peaks':
+      return false;
+    default:
+      return assertNever(message);
+  }
+}
+
 function modelFor(key: ModelJson): LoadedModel {
   if (model && model.key === key) return model;
-  const m = key === null ? Model.builtin() : Model.from_json(key);
+  const m = key === null ? api.Model.builtin() : api.Model.from_json(key);
   const next = { key, model: m, analysisSettings: m.analysis_settings_json() };
   model?.model.free();
   model = next;
@@ -110,7 +169,7 @@ function modelFor(key: ModelJson): LoadedModel {
 function analyzerFor(settingsJson: string): Analyzer {
   let a = analyzers.get(settingsJson);
   if (!a) {
-    a = settingsJson === '' ? new Analyzer() : new Analyzer(settingsJson);
+    a = settingsJson === '' ? new api.Analyzer() : new api.Analyzer(settingsJson);
     analyzers.set(settingsJson, a);
   }
   return a;
@@ -164,7 +223,7 @@ async function samplesOf(audio: AudioPayload): Promise<Samples> {
     const t0 = performance.now();
     const bytes = audio.wav instanceof ArrayBuffer ? audio.wav : await audio.wav.arrayBuffer();
     try {
-      const decoded = decode_wav(new Uint8Array(bytes));
+      const decoded = api.decode_wav(new Uint8Array(bytes));
       try {
         const pcm = { samples: decoded.samples(), sampleRateHz: decoded.sample_rate_hz };
         return { pcm, source: 'wav-reader', wavReaderError: null, readMs: performance.now() - t0 };
@@ -217,7 +276,8 @@ function animate(
 ): void {
   let analysisMs = extra.analysisMs;
   let analysed = extra.fresh;
-  if (f.current !== m.analysisSettings) {
+  // No analysis at all: the worker has just moved to the full module (see useFull).
+  if (f.current !== m.analysisSettings || !f.analyses.has(f.current)) {
     if (!f.analyses.has(m.analysisSettings)) {
       const { result, ms } = analyse(id, f.pcm, m.analysisSettings);
       f.analyses.set(m.analysisSettings, result);
@@ -233,11 +293,13 @@ function animate(
   const t0 = performance.now();
   if (!f.prediction || f.prediction.model !== m.model || f.prediction.settings !== f.current) {
     f.prediction?.value.free();
-    f.prediction = { model: m.model, settings: f.current, value: Prediction.predict(result, m.model) };
+    f.prediction = { model: m.model, settings: f.current, value: api.Prediction.predict(result, m.model) };
   }
-  const animation = Animation.build(result, f.prediction.value, JSON.stringify(settings));
+  const animation = api.Animation.build(result, f.prediction.value, JSON.stringify(settings));
   f.animation?.free();
   f.animation = animation;
+  f.modelKey = m.key;
+  f.settings = settings;
   const p = f.prediction.value;
   const pulseValues = { jaw: p.jaw(), flare: p.flare(), edges: p.edges(), corners: p.corners() };
   const timeline = timelineColumns(animation);
@@ -263,10 +325,21 @@ function animate(
   });
 }
 
+/** The loaded file's stages as they were, after a move to the full module freed them. */
+function restoreStages(id: number, f: FileState): void {
+  if (f.animation) return;
+  const m = modelFor(f.modelKey);
+  if (!f.analyses.has(m.analysisSettings)) f.analyses.set(m.analysisSettings, analyse(id, f.pcm, m.analysisSettings).result);
+  f.current = m.analysisSettings;
+  const result = currentResult(f);
+  f.prediction = { model: m.model, settings: f.current, value: api.Prediction.predict(result, m.model) };
+  f.animation = api.Animation.build(result, f.prediction.value, JSON.stringify(f.settings));
+}
+
 /** The views' data of a model, and the loaded file's track placed on it. */
 function answerModelView(request: ModelViewRequest): void {
   if (!modelView || modelView.json !== request.modelJson) {
-    const view = new ModelView(request.modelJson);
+    const view = new api.ModelView(request.modelJson);
     modelView?.view.free();
     modelView = { json: request.modelJson, view };
   }
@@ -275,6 +348,7 @@ function answerModelView(request: ModelViewRequest): void {
 
   let track = null;
   if (request.trackOfLoaded && file) {
+    restoreStages(request.id, file);
     const r = currentResult(file);
     const t_s = r.pulses_t_s();
     const period_s = r.pulses_period_s();
@@ -286,6 +360,7 @@ function answerModelView(request: ModelViewRequest): void {
 
 async function handle(message: ToWorker): Promise<void> {
   await ready;
+  if (needsFull(message)) await useFull();
   switch (message.type) {
     case 'load': {
       const m = modelFor(message.model);
@@ -299,6 +374,8 @@ async function handle(message: ToWorker): Promise<void> {
         current: m.analysisSettings,
         prediction: null,
         animation: null,
+        modelKey: message.model,
+        settings: message.settings,
       };
       try {
         animate(message.id, next, m, message.settings, {
@@ -351,18 +428,20 @@ async function handle(message: ToWorker): Promise<void> {
       break;
     }
     case 'export': {
+      if (file) restoreStages(message.id, file);
       if (!file?.animation || !file.prediction) throw new Error('no timeline to export');
       const text = file.animation.export(currentResult(file), file.prediction.value, message.format, message.soundFile);
       post({
         type: 'exported',
         id: message.id,
         text,
-        mime: export_mime_type(message.format),
-        extension: export_extension(message.format),
+        mime: api.export_mime_type(message.format),
+        extension: api.export_extension(message.format),
       });
       break;
     }
     case 'sprite-sheet': {
+      if (file) restoreStages(message.id, file);
       if (!file?.animation) throw new Error('no timeline to draw');
       const sheet = file.animation.sprite_sheet(message.framePx, message.image);
       try {

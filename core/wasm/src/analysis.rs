@@ -13,7 +13,10 @@
 
 use lipsurf_core::analysis::Analyzer as CoreAnalyzer;
 use lipsurf_core::wav::MonoAudio;
-use lipsurf_core::{wav, Analysis, AnalysisSettings, Error, Pulse, Result, Segment, SegmentKind};
+#[cfg(feature = "full")]
+use lipsurf_core::Segment;
+use lipsurf_core::{wav, Analysis, AnalysisSettings, Error, Pulse, Result, SegmentKind};
+#[cfg(feature = "full")]
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
@@ -50,7 +53,7 @@ impl Analyzer {
 
     /// The settings in effect, as JSON.
     pub fn settings_json(&self) -> std::result::Result<String, JsError> {
-        serde_json::to_string(self.inner.settings()).map_err(|e| JsError::new(&e.to_string()))
+        crate::json::to_string(self.inner.settings()).map_err(|e| JsError::new(&e.to_string()))
     }
 
     /// Analyse mono samples at `sample_rate_hz`.
@@ -169,7 +172,11 @@ impl AnalysisResult {
     pub fn segments_kind(&self) -> Vec<u8> {
         self.analysis.segments.iter().map(|s| segment_kind_code(s.kind)).collect()
     }
+}
 
+#[cfg(feature = "full")]
+#[wasm_bindgen]
+impl AnalysisResult {
     /// The analysis as a `lipsurf-timeline` version 1 document: the fields of the contract
     /// of `lipsurf analyze`, unrounded.
     pub fn to_json(&self) -> std::result::Result<String, JsError> {
@@ -223,7 +230,7 @@ fn pulse_column(analysis: &Analysis, field: impl Fn(&Pulse) -> f64) -> Vec<f64> 
 fn new_core_analyzer(settings_json: Option<&str>) -> Result<CoreAnalyzer> {
     let settings = match settings_json {
         None => AnalysisSettings::default(),
-        Some(text) => serde_json::from_str(text)
+        Some(text) => crate::json::from_str(text)
             .map_err(|e| Error::InvalidInput(format!("analysis settings are not valid: {e}")))?,
     };
     CoreAnalyzer::new(settings)
@@ -255,6 +262,7 @@ fn analyze_checked(
 }
 
 /// The document `lipsurf analyze` prints (issue 2's contract), fields in contract order.
+#[cfg(feature = "full")]
 #[derive(Serialize)]
 struct TimelineDocument<'a> {
     format: &'static str,
@@ -265,6 +273,7 @@ struct TimelineDocument<'a> {
     pulses: &'a [Pulse],
 }
 
+#[cfg(feature = "full")]
 fn timeline_json(analysis: &Analysis) -> Result<String> {
     let doc = TimelineDocument {
         format: "lipsurf-timeline",

@@ -6,11 +6,14 @@
 //! Data crosses the boundary as typed arrays, never as one JS object per pulse or frame.
 
 mod analysis;
+pub mod json;
+#[cfg(feature = "full")]
 mod live;
 mod model;
 mod render;
 mod surfaces;
 mod timeline;
+#[cfg(feature = "full")]
 mod train;
 
 pub use analysis::{decode_wav, AnalysisResult, Analyzer, DecodedWav};

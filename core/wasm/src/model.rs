@@ -10,10 +10,19 @@
 //! A model decides how the voice is analysed (its analysis settings) as well as how the
 //! moments map to mouth values, so a page analyses with the settings of the model it uses.
 
-use lipsurf_core::model::Model as CoreModel;
+use lipsurf_core::model::{Model as CoreModel, ModelDoc, BUILTIN_MODEL_JSON};
+use lipsurf_core::{Error, Result};
 use wasm_bindgen::prelude::*;
 
 use crate::js_error;
+
+/// The built-in model, read with the facade's own JSON reader (the same document and
+/// validation as the core's `Model::builtin`, without linking serde_json's reader).
+pub(crate) fn builtin_model() -> Result<CoreModel> {
+    let doc: ModelDoc = crate::json::from_str(BUILTIN_MODEL_JSON)
+        .map_err(|e| Error::Model(format!("built-in model: {e}")))?;
+    CoreModel::from_doc(doc)
+}
 
 /// A validated lipsurf model.
 #[wasm_bindgen]
@@ -24,19 +33,8 @@ pub struct Model {
 #[wasm_bindgen]
 impl Model {
     /// The built-in model that needs no training.
-    pub fn builtin() -> Result<Model, JsError> {
-        CoreModel::builtin().map(|inner| Model { inner }).map_err(js_error)
-    }
-
-    /// Reads a `lipsurf-model` document; a document that is not one, or not valid, is
-    /// refused with a message naming the problem.
-    pub fn from_json(text: &str) -> Result<Model, JsError> {
-        CoreModel::from_json(text).map(|inner| Model { inner }).map_err(js_error)
-    }
-
-    /// The document as JSON (reads back to an equal model).
-    pub fn to_json(&self) -> String {
-        self.inner.to_json()
+    pub fn builtin() -> std::result::Result<Model, JsError> {
+        builtin_model().map(|inner| Model { inner }).map_err(js_error)
     }
 
     /// The model's name from its document.
@@ -46,8 +44,24 @@ impl Model {
     }
 
     /// The analysis settings the model must be applied with, as the JSON `Analyzer` takes.
-    pub fn analysis_settings_json(&self) -> Result<String, JsError> {
-        serde_json::to_string(self.inner.analysis_settings()).map_err(|e| JsError::new(&e.to_string()))
+    pub fn analysis_settings_json(&self) -> std::result::Result<String, JsError> {
+        crate::json::to_string(self.inner.analysis_settings()).map_err(|e| JsError::new(&e.to_string()))
+    }
+}
+
+/// Model documents from users: only in the full build (the core's reader and writer).
+#[cfg(feature = "full")]
+#[wasm_bindgen]
+impl Model {
+    /// Reads a `lipsurf-model` document; a document that is not one, or not valid, is
+    /// refused with a message naming the problem.
+    pub fn from_json(text: &str) -> std::result::Result<Model, JsError> {
+        CoreModel::from_json(text).map(|inner| Model { inner }).map_err(js_error)
+    }
+
+    /// The document as JSON (reads back to an equal model).
+    pub fn to_json(&self) -> String {
+        self.inner.to_json()
     }
 }
 
@@ -60,6 +74,11 @@ impl Model {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn builtin_is_the_cores_builtin() {
+        assert!(builtin_model().unwrap() == CoreModel::builtin().unwrap());
+    }
 
     #[test]
     fn builtin_round_trips_through_json() {

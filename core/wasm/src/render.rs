@@ -24,6 +24,16 @@ use wasm_bindgen::Clamped;
 
 use crate::js_error;
 
+/// The core's `MouthStyle::from_json`, read with the facade's JSON reader. Only the full build
+/// reads styles: the pages draw the default one.
+#[cfg(feature = "full")]
+fn style_from_json(text: &str) -> lipsurf_core::Result<MouthStyle> {
+    let style: MouthStyle = crate::json::from_str(text)
+        .map_err(|e| lipsurf_core::Error::InvalidInput(format!("style JSON: {e}")))?;
+    style.validate()?;
+    Ok(style)
+}
+
 /// A reusable mouth renderer for square pictures of one size.
 #[wasm_bindgen]
 pub struct MouthRenderer {
@@ -38,7 +48,10 @@ impl MouthRenderer {
     #[wasm_bindgen(constructor)]
     pub fn new(size_px: u32, style_json: Option<String>) -> Result<MouthRenderer, JsError> {
         let style = match style_json.as_deref() {
-            Some(text) => MouthStyle::from_json(text).map_err(js_error)?,
+            #[cfg(feature = "full")]
+            Some(text) => style_from_json(text).map_err(js_error)?,
+            #[cfg(not(feature = "full"))]
+            Some(_) => return Err(JsError::new("this build of the module draws only the default style")),
             None => MouthStyle::default(),
         };
         CoreRenderer::new(size_px, style).map(|inner| MouthRenderer { inner }).map_err(js_error)

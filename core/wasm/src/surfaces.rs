@@ -34,8 +34,11 @@ impl ModelView {
     #[wasm_bindgen(constructor)]
     pub fn new(model_json: Option<String>) -> Result<ModelView, JsError> {
         let model = match model_json.as_deref() {
+            #[cfg(feature = "full")]
             Some(text) => Model::from_json(text),
-            None => Model::builtin(),
+            #[cfg(not(feature = "full"))]
+            Some(_) => Err(Error::Model("this build of the module reads only the built-in model".into())),
+            None => crate::model::builtin_model(),
         };
         model.map(|model| ModelView { model }).map_err(js_error)
     }

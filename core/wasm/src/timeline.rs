@@ -15,8 +15,11 @@
 //! fields and out-of-range values are refused with a `JsError` naming them. Nothing here
 //! panics.
 
+#[cfg(feature = "full")]
 use lipsurf_core::export::cues::CueSettings;
+#[cfg(feature = "full")]
 use lipsurf_core::export::{export, ExportFormat, ExportInput};
+#[cfg(feature = "full")]
 use lipsurf_core::render::{sheet_grid, MouthStyle, SpriteSheet};
 use lipsurf_core::timeline::{build_timeline, ClosureSource, Timeline, TimelineSettings};
 use lipsurf_core::{Error, MouthParams, Result};
@@ -65,21 +68,24 @@ impl Prediction {
 /// The settings `Animation.build` uses when given none, as JSON.
 #[wasm_bindgen]
 pub fn default_timeline_settings_json() -> String {
-    serde_json::to_string(&TimelineSettings::default()).unwrap_or_default()
+    crate::json::to_string(&TimelineSettings::default()).unwrap_or_default()
 }
 
+#[cfg(feature = "full")]
 /// The export names `Animation.export` accepts, comma-separated, in the CLI's order.
 #[wasm_bindgen]
 pub fn export_format_names() -> String {
     ExportFormat::ALL.iter().map(|f| f.name()).collect::<Vec<_>>().join(",")
 }
 
+#[cfg(feature = "full")]
 /// The file name ending of an export format (e.g. `timeline.json`, `tsv`).
 #[wasm_bindgen]
 pub fn export_extension(format: &str) -> std::result::Result<String, JsError> {
     format.parse::<ExportFormat>().map(|f| f.extension().to_string()).map_err(js_error)
 }
 
+#[cfg(feature = "full")]
 /// The MIME type of an export format.
 #[wasm_bindgen]
 pub fn export_mime_type(format: &str) -> std::result::Result<String, JsError> {
@@ -171,7 +177,12 @@ impl Animation {
     pub fn utterances_end_s(&self) -> Vec<f64> {
         self.timeline.utterances.iter().map(|u| u.end_s).collect()
     }
+}
 
+/// The exports: only in the full build (the first load draws and plays; it exports nothing).
+#[cfg(feature = "full")]
+#[wasm_bindgen]
+impl Animation {
     /// The timeline in `format` (one of `export_format_names()`); `sound_file` is recorded
     /// in the Rhubarb JSON and XML documents.
     pub fn export(
@@ -195,6 +206,7 @@ impl Animation {
         self.timeline.frames.iter().map(|f| field(&f.params)).collect()
     }
 
+    #[cfg(feature = "full")]
     fn export_text(
         &self,
         analysis: &AnalysisResult,
@@ -214,6 +226,7 @@ impl Animation {
         export(format, &input)
     }
 
+    #[cfg(feature = "full")]
     fn sheet(&self, frame_px: u32, image: &str) -> Result<SpriteSheetFile> {
         let frames = &self.timeline.frames;
         check_sheet_memory(frames.len(), frame_px)?;
@@ -228,6 +241,7 @@ impl Animation {
     }
 }
 
+#[cfg(feature = "full")]
 /// A sprite sheet: the PNG and its `lipsurf-sprite-sheet` JSON index.
 #[wasm_bindgen]
 pub struct SpriteSheetFile {
@@ -235,6 +249,7 @@ pub struct SpriteSheetFile {
     index_json: String,
 }
 
+#[cfg(feature = "full")]
 #[wasm_bindgen]
 impl SpriteSheetFile {
     pub fn png(&self) -> Vec<u8> {
@@ -247,11 +262,13 @@ impl SpriteSheetFile {
     }
 }
 
+#[cfg(feature = "full")]
 /// Largest sprite sheet picture drawn in the browser. The core allows sheets of up to
 /// 16384 px a side (1 GiB of pixels); in WASM a failed allocation of that size aborts the
 /// instance instead of returning an error, so the facade refuses such sheets up front.
 const MAX_SHEET_BYTES: u64 = 256 << 20;
 
+#[cfg(feature = "full")]
 fn check_sheet_memory(frames: usize, frame_px: u32) -> Result<()> {
     let (columns, rows) = sheet_grid(frames, frame_px, None)?;
     let bytes = u64::from(columns) * u64::from(rows) * u64::from(frame_px).pow(2) * 4;
@@ -280,7 +297,7 @@ fn check_same_analysis(analysis: &AnalysisResult, prediction: &Prediction) -> Re
 fn parse_settings(settings_json: Option<&str>) -> Result<TimelineSettings> {
     match settings_json {
         None => Ok(TimelineSettings::default()),
-        Some(text) => serde_json::from_str(text)
+        Some(text) => crate::json::from_str(text)
             .map_err(|e| Error::InvalidInput(format!("timeline settings are not valid: {e}"))),
     }
 }
