@@ -363,8 +363,10 @@ async function handle(message: ToWorker): Promise<void> {
   if (needsFull(message)) await useFull();
   switch (message.type) {
     case 'load': {
-      const m = modelFor(message.model);
+      // The model after the samples: a move to the full module while a Blob is read frees the
+      // handles taken before the await.
       const s = await samplesOf(message);
+      const m = modelFor(message.model);
       const { result, ms } = analyse(message.id, s.pcm, m.analysisSettings);
       const next: FileState = {
         pcm: s.pcm,
