@@ -6,7 +6,12 @@
 //!     [--format json|csv|rhubarb-tsv|rhubarb-json|rhubarb-xml|dat]
 //!     [--closed 1.20-1.28,2.05-2.11] [--model MODEL.json] [--settings TIMELINE.json]
 //!     [--no-detect-closures] [--extended-shapes GHX] [--preston-blair]
+//!     [--whole-max-s 1200] [--progress]
 //! ```
+//!
+//! Inputs longer than `--whole-max-s` seconds are streamed from disk and analysed in blocks
+//! (memory independent of their length); `--progress` prints percent done on stderr (it is
+//! shown anyway when stderr is a terminal).
 //!
 //! `json` (the default) is the lipsurf-timeline document: format, version,
 //! sample_rate_hz, duration_s, segments, pulses (each with its jaw, flare, edges and
@@ -24,12 +29,14 @@ use crate::classify_cmd::load_model;
 use lipsurf_core::analysis::Analyzer;
 use lipsurf_core::export::cues::{CueSettings, ExtendedShapes};
 use lipsurf_core::export::{export, ExportFormat, ExportInput};
+use lipsurf_core::stream::{BlockAnalysis, DEFAULT_WHOLE_MAX_S, READ_BLOCK};
 use lipsurf_core::timeline::{build_timeline, parse_time_ranges, TimelineSettings, MAX_FPS, MIN_FPS};
-use lipsurf_core::{wav, AnalysisSettings, MouthParams, Pulse};
+use lipsurf_core::{wav, Analysis, AnalysisSettings, MouthParams, Pulse};
 use std::path::Path;
 
-const VALUE_FLAGS: [&str; 7] = ["out", "fps", "format", "closed", "model", "settings", "extended-shapes"];
-const SWITCH_FLAGS: [&str; 2] = ["no-detect-closures", "preston-blair"];
+const VALUE_FLAGS: [&str; 8] =
+    ["out", "fps", "format", "closed", "model", "settings", "extended-shapes", "whole-max-s"];
+const SWITCH_FLAGS: [&str; 3] = ["no-detect-closures", "preston-blair", "progress"];
 
 pub fn run(raw: &[String]) -> Result<(), CliError> {
     let args = Args::parse(raw, &VALUE_FLAGS, &SWITCH_FLAGS)?;
@@ -64,20 +71,23 @@ fn document(args: &Args) -> Result<String, CliError> {
     };
     let model = load_model(args.value("model"))?;
 
-    let audio = wav::read_wav_file(Path::new(input))?;
-    let contract =
-        Analyzer::new(AnalysisSettings::default())?.analyze(&audio.samples, audio.sample_rate_hz)?;
-    let (driving, driving_params, contract_params) =
-        if model.analysis_settings() == &AnalysisSettings::default() {
-            let params = model.predict(&contract);
-            (None, params.clone(), params)
-        } else {
-            let own = Analyzer::new(model.analysis_settings().clone())?
-                .analyze(&audio.samples, audio.sample_rate_hz)?;
-            let params = model.predict(&own);
-            let at_contract_pulses = values_at(&own.pulses, &params, &contract.pulses);
-            (Some(own), params, at_contract_pulses)
-        };
+    let whole_max_s: f64 = args.number("whole-max-s", DEFAULT_WHOLE_MAX_S)?;
+    let mut progress = Progress::new(input, args.switch("progress"));
+    let own_settings = model.analysis_settings() != &AnalysisSettings::default();
+    progress.parts = if own_settings { 2 } else { 1 };
+    let path = Path::new(input);
+    let contract = analyze_file(path, &AnalysisSettings::default(), whole_max_s, &mut progress)?;
+    let (driving, driving_params, contract_params) = if !own_settings {
+        let params = model.predict(&contract);
+        (None, params.clone(), params)
+    } else {
+        progress.part = 1;
+        let own = analyze_file(path, model.analysis_settings(), whole_max_s, &mut progress)?;
+        let params = model.predict(&own);
+        let at_contract_pulses = values_at(&own.pulses, &params, &contract.pulses);
+        (Some(own), params, at_contract_pulses)
+    };
+    progress.done();
     let timeline = build_timeline(driving.as_ref().unwrap_or(&contract), &driving_params, &settings)?;
     let input = ExportInput {
         analysis: &contract,
@@ -86,6 +96,67 @@ fn document(args: &Args) -> Result<String, CliError> {
         cues: &cues,
     };
     Ok(export(format, &input)?)
+}
+
+/// Analyse the WAV file at `path`. Files longer than `whole_max_s` are read from disk a
+/// block at a time, twice (see `lipsurf_core::stream`), so memory does not grow with their
+/// length; shorter ones are read and analysed whole, as `Analyzer::analyze` does.
+fn analyze_file(
+    path: &Path,
+    settings: &AnalysisSettings,
+    whole_max_s: f64,
+    progress: &mut Progress,
+) -> Result<Analysis, CliError> {
+    let mut analyzer = Analyzer::new(settings.clone())?;
+    analyzer.set_whole_max_s(whole_max_s).map_err(|e| CliError::Usage(format!("--whole-max-s: {e}")))?;
+    let mut reader = wav::WavReader::open(path)?;
+    let mut blocks = BlockAnalysis::new(&mut analyzer, reader.sample_rate_hz(), reader.frames())?;
+    let mut block = Vec::new();
+    while blocks.wants_samples() {
+        reader.rewind()?;
+        loop {
+            reader.read(&mut block, READ_BLOCK)?;
+            if block.is_empty() {
+                break;
+            }
+            blocks.push(&mut analyzer, &block)?;
+            progress.show(blocks.fraction_done());
+        }
+    }
+    Ok(blocks.finish(&mut analyzer)?)
+}
+
+/// Percent done on stderr, when it is a terminal or `--progress` asks for it.
+struct Progress {
+    label: String,
+    on: bool,
+    shown: Option<u32>,
+    /// Analyses this run makes, and which one is running.
+    parts: u32,
+    part: u32,
+}
+
+impl Progress {
+    fn new(input: &str, asked: bool) -> Progress {
+        use std::io::IsTerminal;
+        let on = asked || std::io::stderr().is_terminal();
+        Progress { label: input.to_string(), on, shown: None, parts: 1, part: 0 }
+    }
+
+    fn show(&mut self, fraction: f64) {
+        let percent = ((self.part as f64 + fraction.clamp(0.0, 1.0)) / self.parts as f64 * 100.0) as u32;
+        if self.on && self.shown != Some(percent) {
+            eprint!("\ranalysing {}: {percent:3} %", self.label);
+            self.shown = Some(percent);
+        }
+    }
+
+    fn done(&mut self) {
+        if self.on && self.shown.is_some() {
+            self.show(1.0);
+            eprintln!();
+        }
+    }
 }
 
 /// The per-pulse values `params` of `pulses`, linearly interpolated at the centres of

@@ -15,7 +15,7 @@ const USAGE: &str = "usage: lipsurf <command> [options]
 
 commands:
   analyze IN.wav [--out FILE] [--fps 30] [--model M.json] [--closed 1.20-1.28,...]
-          [--format json|csv|rhubarb-tsv|rhubarb-json|rhubarb-xml|dat]
+          [--format json|csv|rhubarb-tsv|rhubarb-json|rhubarb-xml|dat] [--progress]
                                       pulses, segments, mouth values and frames
   render --pose jaw=1,flare=0.15,edges=0,corners=0 --out F.png [--size 256]
   render IN.wav|TIMELINE.json --out DIR [--size 256] [--fps 30] [--sheet [--columns N]]

@@ -36,8 +36,10 @@ pub struct Analyzer {
     x_pitch: Vec<f32>,
     /// For windows of a stream: the loudest the stream has been (see [`Analyzer::set_reference_peak`]).
     pub(crate) reference_peak: f32,
-    /// Inputs longer than this many frames are analysed block by block (see [`crate::stream`]).
+    /// Long inputs are analysed in blocks of this many frames (see [`crate::stream`]).
     pub(crate) block_frames: usize,
+    /// Inputs of at most this many frames are analysed as a whole.
+    pub(crate) whole_max_frames: usize,
     /// Scratch of the epoch search, reused between calls.
     values: Vec<f64>,
 }
@@ -69,6 +71,7 @@ impl Analyzer {
             x_pitch: Vec::new(),
             reference_peak: 0.0,
             block_frames: crate::stream::frames_for(crate::stream::DEFAULT_BLOCK_S),
+            whole_max_frames: crate::stream::frames_for(crate::stream::DEFAULT_WHOLE_MAX_S),
             values: Vec::new(),
             settings,
         })
@@ -102,6 +105,7 @@ impl Analyzer {
         validate(samples, sample_rate_hz)?;
         let duration_s = samples.len() as f64 / sample_rate_hz as f64;
         if crate::stream::is_long(self, samples.len(), sample_rate_hz) {
+            // Validated above: the blocks need not be checked again.
             return crate::stream::analyze_slice(self, samples, sample_rate_hz, progress);
         }
         if !progress(0.0) {

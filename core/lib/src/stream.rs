@@ -36,6 +36,11 @@ use crate::{AcousticFrame, Analysis, Error, Pulse, Result, SegmentKind};
 
 /// Nominal block length of a long input's analysis.
 pub const DEFAULT_BLOCK_S: f64 = 30.0;
+/// Longest input analysed as a whole by default. The blocks cost a second pass through the
+/// resampling chain (about 30 % more time); up to this length the whole signal's
+/// intermediates (about 35 % of the input's own samples at 44.1 kHz, some 90 MB at most)
+/// are the better trade.
+pub const DEFAULT_WHOLE_MAX_S: f64 = 1200.0;
 /// Shortest block length [`Analyzer::set_block_s`] accepts.
 pub const MIN_BLOCK_S: f64 = 1.0;
 /// Frames past a block's nominal end searched for a cut.
@@ -62,7 +67,8 @@ fn frame_count(n_samples: usize, sample_rate_hz: u32) -> usize {
 
 /// Whether `analyzer` analyses `n_samples` at `sample_rate_hz` block by block.
 pub(crate) fn is_long(analyzer: &Analyzer, n_samples: usize, sample_rate_hz: u32) -> bool {
-    frame_count(n_samples, sample_rate_hz) > analyzer.block_frames + CUT_SEARCH_FRAMES + LEAD_FRAMES
+    let shortest = analyzer.whole_max_frames.max(analyzer.block_frames + CUT_SEARCH_FRAMES + LEAD_FRAMES);
+    frame_count(n_samples, sample_rate_hz) > shortest
 }
 
 /// [`Analyzer::analyze_with_progress`] for a long input held in memory: two passes of
@@ -74,6 +80,7 @@ pub(crate) fn analyze_slice(
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Analysis> {
     let mut blocks = BlockAnalysis::new(analyzer, sample_rate_hz, samples.len())?;
+    blocks.validated = true;
     if !progress(0.0) {
         return Err(cancelled());
     }
@@ -91,15 +98,25 @@ pub(crate) fn analyze_slice(
 }
 
 impl Analyzer {
-    /// Analyse inputs longer than `seconds` (at least [`MIN_BLOCK_S`]) in blocks of about
-    /// that length (the default is [`DEFAULT_BLOCK_S`]); shorter ones as a whole.
+    /// Analyse inputs longer than `seconds` (default [`DEFAULT_WHOLE_MAX_S`]) in blocks;
+    /// inputs of at most one block are always analysed as a whole.
+    pub fn set_whole_max_s(&mut self, seconds: f64) -> Result<()> {
+        if !(seconds.is_finite() && seconds >= 0.0) {
+            return Err(Error::InvalidInput(format!("whole-input limit {seconds} s must be ≥ 0")));
+        }
+        self.whole_max_frames = frames_for(seconds.min(1e9));
+        Ok(())
+    }
+
+    /// Analyse long inputs in blocks of about `seconds` (at least [`MIN_BLOCK_S`]; the default
+    /// is [`DEFAULT_BLOCK_S`]).
     pub fn set_block_s(&mut self, seconds: f64) -> Result<()> {
         if !(seconds.is_finite() && seconds >= MIN_BLOCK_S) {
             return Err(Error::InvalidInput(format!(
                 "block length {seconds} s must be at least {MIN_BLOCK_S} s"
             )));
         }
-        self.block_frames = frames_for(seconds);
+        self.block_frames = frames_for(seconds.min(1e9));
         Ok(())
     }
 
@@ -243,6 +260,8 @@ pub struct BlockAnalysis {
     pass: u8,
     /// Short input: the samples, analysed as a whole at the end.
     whole: Option<Vec<f32>>,
+    /// The samples are known to be valid (checked by the caller).
+    validated: bool,
     chain: Chain,
     x10: Vec<f32>,
     x10_start: usize,
@@ -283,6 +302,7 @@ impl BlockAnalysis {
             fed: 0,
             pass: if long { 1 } else { 2 },
             whole: (!long).then(Vec::new),
+            validated: false,
             chain,
             x10: Vec::new(),
             x10_start: 0,
@@ -360,7 +380,9 @@ impl BlockAnalysis {
                 self.n_in
             )));
         }
-        validate_block(block, self.fed, self.sample_rate_hz)?;
+        if !self.validated {
+            validate_block(block, self.fed, self.sample_rate_hz)?;
+        }
         if let Some(whole) = &mut self.whole {
             whole.extend_from_slice(block);
             self.fed += block.len();

@@ -51,6 +51,21 @@ const UNKNOWN_SIZE: u32 = u32::MAX;
 
 /// Decode a WAV file held in memory. Truncated or malformed files are errors, never panics.
 pub fn decode_wav(bytes: &[u8]) -> Result<MonoAudio> {
+    check_header(bytes)?;
+    let (format, data) = chunks(bytes)?;
+    let frame_bytes = format.channels * format.width;
+    let frames = data.len() / frame_bytes;
+    if frames == 0 {
+        return Err(Error::Wav("the file holds no audio samples".into()));
+    }
+    let mut mono = Vec::with_capacity(frames);
+    decode_into(format, &data[..frames * frame_bytes], 0, &mut mono)?;
+    Ok(MonoAudio { samples: mono, sample_rate_hz: format.sample_rate_hz })
+}
+
+/// The errors for a file that is empty or does not start with a RIFF/WAVE header, named
+/// after what it is when its first bytes say so.
+fn check_header(bytes: &[u8]) -> Result<()> {
     if bytes.is_empty() {
         return Err(Error::Wav("the file is empty".into()));
     }
@@ -60,49 +75,64 @@ pub fn decode_wav(bytes: &[u8]) -> Result<MonoAudio> {
             None => "no RIFF/WAVE header (not a WAV file)".into(),
         }));
     }
-    let (format, data) = chunks(bytes)?;
-    let frame_bytes = format.channels * format.width;
-    let frames = data.len() / frame_bytes;
-    if frames == 0 {
-        return Err(Error::Wav("the file holds no audio samples".into()));
-    }
-    let data = &data[..frames * frame_bytes];
+    Ok(())
+}
+
+/// Decode whole frames of `data` and append them, mixed to mono, to `out`; `first` is the
+/// index of the first frame in the file (for the message about a non-finite sample).
+fn decode_into(format: Format, data: &[u8], first: usize, out: &mut Vec<f32>) -> Result<()> {
     let (channels, width) = (format.channels, format.width);
-    let mono = match (format.encoding, width) {
-        (Encoding::Float, 4) => mix(data, channels, 4, |b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-        (Encoding::Float, 8) => mix(data, channels, 8, |b| {
+    let start = out.len();
+    match (format.encoding, width) {
+        (Encoding::Float, 4) => mix(data, channels, 4, out, |b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+        (Encoding::Float, 8) => mix(data, channels, 8, out, |b| {
             f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]) as f32
         }),
-        (Encoding::Pcm, 1) => mix(data, channels, 1, |b| (b[0] as f32 - 128.0) / 128.0),
-        (Encoding::Pcm, 2) => mix(data, channels, 2, |b| i16::from_le_bytes([b[0], b[1]]) as f32 / 32_768.0),
-        (Encoding::Pcm, 3) => {
-            mix(data, channels, 3, |b| (i32::from_le_bytes([0, b[0], b[1], b[2]]) >> 8) as f32 / 8_388_608.0)
+        (Encoding::Pcm, 1) => mix(data, channels, 1, out, |b| (b[0] as f32 - 128.0) / 128.0),
+        (Encoding::Pcm, 2) => {
+            mix(data, channels, 2, out, |b| i16::from_le_bytes([b[0], b[1]]) as f32 / 32_768.0)
         }
-        (Encoding::Pcm, 4) => {
-            mix(data, channels, 4, |b| i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32 / 2_147_483_648.0)
-        }
-        (Encoding::ALaw, 1) => mix(data, channels, 1, |b| ALAW[b[0] as usize] as f32 / 32_768.0),
-        (Encoding::MuLaw, 1) => mix(data, channels, 1, |b| MULAW[b[0] as usize] as f32 / 32_768.0),
+        (Encoding::Pcm, 3) => mix(data, channels, 3, out, |b| {
+            (i32::from_le_bytes([0, b[0], b[1], b[2]]) >> 8) as f32 / 8_388_608.0
+        }),
+        (Encoding::Pcm, 4) => mix(data, channels, 4, out, |b| {
+            i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32 / 2_147_483_648.0
+        }),
+        (Encoding::ALaw, 1) => mix(data, channels, 1, out, |b| ALAW[b[0] as usize] as f32 / 32_768.0),
+        (Encoding::MuLaw, 1) => mix(data, channels, 1, out, |b| MULAW[b[0] as usize] as f32 / 32_768.0),
         (encoding, _) => {
             return Err(Error::Wav(format!(
                 "unsupported sample format: {encoding:?} in {width}-byte samples"
             )))
         }
     };
-    if let Some(i) = mono.iter().position(|v| !v.is_finite()) {
-        return Err(Error::Wav(format!("sample {i} is not a finite number")));
+    if let Some(i) = out[start..].iter().position(|v| !v.is_finite()) {
+        return Err(Error::Wav(format!("sample {} is not a finite number", first + i)));
     }
-    Ok(MonoAudio { samples: mono, sample_rate_hz: format.sample_rate_hz })
+    Ok(())
 }
 
 /// Walk the chunks after `RIFF....WAVE` to the `fmt ` chunk and the data chunk after it.
 /// The RIFF size is ignored (writers get it wrong and nothing depends on it); chunks are
 /// word-aligned; a data size of `0xFFFFFFFF` means "to the end of the file".
 fn chunks(bytes: &[u8]) -> Result<(Format, &[u8])> {
+    let (format, at, len) = walk(bytes.len(), &mut |at, n| {
+        Ok(at.checked_add(n).and_then(|end| bytes.get(at..end)).map(<[u8]>::to_vec))
+    })?;
+    Ok((format, &bytes[at..at + len]))
+}
+
+/// The walk of [`chunks`] over a file of `len` bytes read through `get(at, n)` (the `n`
+/// bytes at `at`, `None` when the file ends first): the format, and where the data chunk's
+/// bytes start and how many there are.
+fn walk(
+    len: usize,
+    get: &mut dyn FnMut(usize, usize) -> Result<Option<Vec<u8>>>,
+) -> Result<(Format, usize, usize)> {
     let mut format: Option<Format> = None;
     let mut at = 12usize;
     loop {
-        let Some(header) = at.checked_add(8).and_then(|end| bytes.get(at..end)) else {
+        let Some(header) = get(at, 8)? else {
             return Err(Error::Wav(if format.is_none() {
                 "the file ends before its format (fmt) chunk: truncated".into()
             } else {
@@ -112,35 +142,109 @@ fn chunks(bytes: &[u8]) -> Result<(Format, &[u8])> {
         let id = [header[0], header[1], header[2], header[3]];
         let size = u32::from_le_bytes([header[4], header[5], header[6], header[7]]);
         let body_at = at + 8;
-        let rest = &bytes[body_at..];
+        let rest = len - body_at;
         match &id {
             b"fmt " => {
-                let body = rest.get(..size as usize).ok_or_else(|| {
+                let body = get(body_at, size as usize)?.ok_or_else(|| {
                     Error::Wav("the file is truncated inside its format (fmt) chunk".into())
                 })?;
-                format = Some(parse_format(body)?);
+                format = Some(parse_format(&body)?);
             }
             b"data" => {
                 let Some(format) = format else {
                     return Err(Error::Wav("the data chunk comes before any format (fmt) chunk".into()));
                 };
                 if size == UNKNOWN_SIZE {
-                    return Ok((format, rest));
+                    return Ok((format, body_at, rest));
                 }
                 let frame_bytes = format.channels * format.width;
-                if size as usize > rest.len() {
+                if size as usize > rest {
                     return Err(Error::Wav(format!(
                         "the file is truncated: the header declares {} samples but only {} are present",
                         size as usize / format.width,
-                        rest.len() / frame_bytes * format.channels
+                        rest / frame_bytes * format.channels
                     )));
                 }
-                return Ok((format, &rest[..size as usize]));
+                return Ok((format, body_at, size as usize));
             }
             _ => {}
         }
         // Skip the chunk and its pad byte; a chunk running past the end ends the walk above.
         at = body_at.saturating_add(size as usize).saturating_add(size as usize & 1);
+    }
+}
+
+/// A WAV file read from disk a block at a time (for inputs too long to hold): the same
+/// formats, checks and samples as [`read_wav_file`], with memory for one block.
+pub struct WavReader {
+    file: std::fs::File,
+    format: Format,
+    data_at: u64,
+    frames: usize,
+    next: usize,
+    bytes: Vec<u8>,
+}
+
+impl WavReader {
+    pub fn open(path: &std::path::Path) -> Result<WavReader> {
+        use std::io::{Read, Seek, SeekFrom};
+        let io = |e: std::io::Error| Error::Io(format!("cannot read {}: {e}", path.display()));
+        let mut file = std::fs::File::open(path).map_err(io)?;
+        let len = file.metadata().map_err(io)?.len() as usize;
+        let mut head = vec![0u8; len.min(64)];
+        file.read_exact(&mut head).map_err(io)?;
+        check_header(&head)?;
+        let (format, data_at, data_len) = walk(len, &mut |at, n| {
+            if at.checked_add(n).is_none_or(|end| end > len) {
+                return Ok(None);
+            }
+            let mut buf = vec![0u8; n];
+            file.seek(SeekFrom::Start(at as u64)).map_err(io)?;
+            file.read_exact(&mut buf).map_err(io)?;
+            Ok(Some(buf))
+        })?;
+        let frames = data_len / (format.channels * format.width);
+        if frames == 0 {
+            return Err(Error::Wav("the file holds no audio samples".into()));
+        }
+        let mut reader =
+            WavReader { file, format, data_at: data_at as u64, frames, next: 0, bytes: Vec::new() };
+        reader.rewind()?;
+        Ok(reader)
+    }
+
+    pub fn sample_rate_hz(&self) -> u32 {
+        self.format.sample_rate_hz
+    }
+
+    /// Samples (frames of all channels) in the file.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Back to the first sample.
+    pub fn rewind(&mut self) -> Result<()> {
+        use std::io::{Seek, SeekFrom};
+        self.file
+            .seek(SeekFrom::Start(self.data_at))
+            .map_err(|e| Error::Io(format!("cannot read the WAV file: {e}")))?;
+        self.next = 0;
+        Ok(())
+    }
+
+    /// The next at most `max` mono samples into `out` (cleared first); empty at the end.
+    pub fn read(&mut self, out: &mut Vec<f32>, max: usize) -> Result<()> {
+        use std::io::Read;
+        out.clear();
+        let n = max.min(self.frames - self.next);
+        let frame_bytes = self.format.channels * self.format.width;
+        self.bytes.resize(n * frame_bytes, 0);
+        self.file
+            .read_exact(&mut self.bytes)
+            .map_err(|e| Error::Io(format!("cannot read the WAV file: {e}")))?;
+        decode_into(self.format, &self.bytes, self.next, out)?;
+        self.next += n;
+        Ok(())
     }
 }
 
@@ -280,16 +384,19 @@ const MULAW: [i16; 256] = {
     t
 };
 
-/// Decode interleaved little-endian samples of `width` bytes and average the channels.
-/// Generic over the decoder so each format compiles to its own tight loop.
-fn mix(data: &[u8], channels: usize, width: usize, decode: impl Fn(&[u8]) -> f32) -> Vec<f32> {
+/// Decode interleaved little-endian samples of `width` bytes, average the channels and
+/// append the result to `out`. Generic over the decoder so each format compiles to its own
+/// tight loop.
+fn mix(data: &[u8], channels: usize, width: usize, out: &mut Vec<f32>, decode: impl Fn(&[u8]) -> f32) {
     if channels == 1 {
-        return data.chunks_exact(width).map(decode).collect();
+        out.extend(data.chunks_exact(width).map(decode));
+        return;
     }
     let gain = 1.0 / channels as f32;
-    data.chunks_exact(channels * width)
-        .map(|frame| frame.chunks_exact(width).map(&decode).sum::<f32>() * gain)
-        .collect()
+    out.extend(
+        data.chunks_exact(channels * width)
+            .map(|frame| frame.chunks_exact(width).map(&decode).sum::<f32>() * gain),
+    );
 }
 
 /// Read and decode a WAV file from disk.
