@@ -48,7 +48,7 @@ fi
 
 mkdir -p core/lib/assets
 "${lipsurf[@]}" train --out core/lib/assets/builtin-model.json \
-  --name built-in --adaptation shift-scale --band-khz 2.5 --max-points "$MAX_POINTS" \
+  --name built-in --adaptation shift-scale --band-khz 2.5 --spectrum magnitude --max-points "$MAX_POINTS" \
   --method "scripts/build-builtin-model.sh: steady parts of sustained and word takes of ${#TRAIN_VOICES[@]} espeak-ng voices, each normalised by its own moment statistics, pooled" \
   --note "held out for evaluation: ${HELD_OUT[*]} and the real speech in tests/fixtures/real" \
   "${takes[@]}"

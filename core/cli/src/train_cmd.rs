@@ -8,27 +8,46 @@ use crate::args::{Args, CliError};
 use lipsurf_core::model::{AdaptationMode, AdaptationSettings, Sound};
 use lipsurf_core::train::{analyse_take, build_model, Take, TrainSettings};
 use lipsurf_core::wav::read_wav_file;
-use lipsurf_core::{analysis::Analyzer, AnalysisSettings};
+use lipsurf_core::{analysis::Analyzer, AnalysisSettings, SpectrumDensity};
 use std::path::Path;
 
 const USAGE: &str = "lipsurf train --out MODEL.json [--name NAME] [--adaptation none|shift|shift-scale]
-      [--pre-emphasis P] [--band-khz B] [--max-points N] [--method TEXT] [--note TEXT]...
+      [--pre-emphasis P] [--band-khz B] [--spectrum power|magnitude] [--max-points N] [--method TEXT] [--note TEXT]...
       [SPEAKER:]SOUND=FILE.wav ...      (sounds: aa ee oo ey ae o z zh)";
 
 pub fn run(raw: &[String]) -> Result<(), CliError> {
     let args = Args::parse(
         raw,
-        &["out", "name", "adaptation", "pre-emphasis", "band-khz", "max-points", "method", "note"],
+        &[
+            "out",
+            "name",
+            "adaptation",
+            "pre-emphasis",
+            "band-khz",
+            "spectrum",
+            "max-points",
+            "method",
+            "note",
+        ],
         &["quiet"],
     )?;
     let out = args.value("out").ok_or_else(|| CliError::Usage(format!("train needs --out\n{USAGE}")))?;
     if args.positionals.is_empty() {
         return Err(CliError::Usage(format!("train needs takes (SOUND=FILE.wav)\n{USAGE}")));
     }
-    let defaults = AnalysisSettings::default();
+    let defaults = TrainSettings::default().analysis;
+    let spectrum = match args.value("spectrum") {
+        None => defaults.spectrum,
+        Some("power") => SpectrumDensity::Power,
+        Some("magnitude") => SpectrumDensity::Magnitude,
+        Some(other) => {
+            return Err(CliError::Usage(format!("--spectrum: '{other}' is not power or magnitude")))
+        }
+    };
     let analysis = AnalysisSettings {
         pre_emphasis: args.number("pre-emphasis", defaults.pre_emphasis)?,
         band_max_khz: args.number("band-khz", defaults.band_max_khz)?,
+        spectrum,
         ..defaults
     };
     let adaptation = match args.value("adaptation").unwrap_or("none") {

@@ -64,7 +64,8 @@ impl Analyzer {
         Ok(Analyzer {
             decimator: Resampler::new(ANALYSIS_RATE_HZ, PITCH_RATE_HZ, 2_000.0)?,
             pitch: PitchTracker::new(pitch_settings, PITCH_RATE_HZ as f64)?,
-            moments: MomentAnalyzer::new(rate, n_fft, s.band_max_khz, s.pre_emphasis)?,
+            moments: MomentAnalyzer::new(rate, n_fft, s.band_max_khz, s.pre_emphasis)?
+                .with_density(s.spectrum),
             frames: FrameAnalyzer::new(rate, FRAME_FFT_LEN),
             input_resampler: None,
             x_analysis: Vec::new(),

@@ -7,10 +7,15 @@
 //! normalised to unit area and its mean and variance are computed exactly for that
 //! piecewise-constant shape. So a flat spectrum (an impulse) gives the uniform density on
 //! the band: mean `band/2` (2.00 kHz for 0–4 kHz) and variance `band²/12` (1.33 kHz²),
-//! independently of `n_fft`. Magnitudes, not powers, as in the paper (ADFT).
+//! independently of `n_fft`. Magnitudes as in the paper (ADFT) by default; with
+//! [`SpectrumDensity::Power`] the density is `|X|²` instead, which weighs the formant peaks
+//! more against the skirts between harmonics and the floor, so a pulse's moments depend
+//! less on where its pitch puts the harmonics (within a voice, nearest centroid on the
+//! espeak-ng fixtures: 86.7 % of takes with magnitudes, 92.1 % with powers; see
+//! tests/accuracy_espeak.rs). A flat spectrum is flat either way (2.00 kHz, 1.33 kHz²).
 
 use crate::fft2::RealPairFft;
-use crate::{Error, Result};
+use crate::{Error, Result, SpectrumDensity};
 use rustfft::num_complex::Complex;
 
 /// First and second central moments of a normalised spectrum.
@@ -25,6 +30,8 @@ pub struct MomentAnalyzer {
     rate_hz: f64,
     band_max_khz: f64,
     pre_emphasis: f32,
+    /// Density from |X|² instead of |X|.
+    power: bool,
     /// Pulses are transformed two at a time.
     fft: RealPairFft,
     mags: [Vec<f64>; 2],
@@ -60,10 +67,17 @@ impl MomentAnalyzer {
             rate_hz,
             band_max_khz,
             pre_emphasis: pre_emphasis as f32,
+            power: false,
             fft: RealPairFft::new(n_fft),
             mags: [vec![0.0; cells.len()], vec![0.0; cells.len()]],
             cells,
         })
+    }
+
+    /// Which spectrum the density is made of (magnitude unless set).
+    pub fn with_density(mut self, density: SpectrumDensity) -> Self {
+        self.power = density == SpectrumDensity::Power;
+        self
     }
 
     pub fn n_fft(&self) -> usize {
@@ -112,8 +126,8 @@ impl MomentAnalyzer {
         self.fft.forward();
         for k in 0..self.cells.len() {
             let (za, zb) = self.fft.split(k);
-            self.mags[0][k] = (za.norm_sqr() as f64).sqrt();
-            self.mags[1][k] = (zb.norm_sqr() as f64).sqrt();
+            let (pa, pb) = (za.norm_sqr() as f64, zb.norm_sqr() as f64);
+            (self.mags[0][k], self.mags[1][k]) = if self.power { (pa, pb) } else { (pa.sqrt(), pb.sqrt()) };
         }
         let ma = if a.1 > 0 { moments_of_cells(&self.cells, self.mags[0].iter().copied()) } else { None };
         let mb = if b.1 > 0 { moments_of_cells(&self.cells, self.mags[1].iter().copied()) } else { None };
@@ -184,6 +198,29 @@ mod tests {
         let want = m.spectrum(&naive_mags(&emph, n)).unwrap();
         assert!((got.mean_khz - want.mean_khz).abs() < 1e-5, "{got:?} vs {want:?}");
         assert!((got.variance_khz2 - want.variance_khz2).abs() < 1e-5, "{got:?} vs {want:?}");
+    }
+
+    #[test]
+    fn power_density_squares_the_magnitudes() {
+        let n = 256;
+        let mut m = MomentAnalyzer::new(10_000.0, n, 4.0, 0.97).unwrap().with_density(SpectrumDensity::Power);
+        let x: Vec<f32> =
+            (0..120).map(|i| ((i as f32 * 0.37).sin() + (i as f32 * 1.3).cos() * 0.4) * 0.3).collect();
+        let got = m.pulse(&x, 10, 80).unwrap();
+        let emph: Vec<f64> = (10..90).map(|i| x[i] as f64 - 0.97 * x[i - 1] as f64).collect();
+        let powers: Vec<f64> = naive_mags(&emph, n).iter().map(|a| a * a).collect();
+        let want = m.spectrum(&powers).unwrap();
+        assert!((got.mean_khz - want.mean_khz).abs() < 1e-5, "{got:?} vs {want:?}");
+        assert!((got.variance_khz2 - want.variance_khz2).abs() < 1e-5, "{got:?} vs {want:?}");
+        let magnitude = MomentAnalyzer::new(10_000.0, n, 4.0, 0.97).unwrap().pulse(&x, 10, 80).unwrap();
+        assert!((got.mean_khz - magnitude.mean_khz).abs() > 1e-3, "the density setting changed nothing");
+        // A flat spectrum stays the uniform density.
+        let mut impulse = vec![0.0f32; 100];
+        impulse[0] = 1.0;
+        let mut flat =
+            MomentAnalyzer::new(10_000.0, n, 4.0, 0.0).unwrap().with_density(SpectrumDensity::Power);
+        let r = flat.pulse(&impulse, 0, 50).unwrap();
+        assert!((r.mean_khz - 2.0).abs() < 1e-9 && (r.variance_khz2 - 16.0 / 12.0).abs() < 1e-9, "{r:?}");
     }
 
     #[test]

@@ -107,10 +107,31 @@ pub struct AnalysisSettings {
     pub band_max_khz: f64,
     /// First-order pre-emphasis coefficient (0 disables it).
     pub pre_emphasis: f64,
+    /// Which spectrum of a pulse is normalised into the density whose moments are taken.
+    /// Absent from a model file = magnitude (what models made before the setting used).
+    #[serde(default)]
+    pub spectrum: SpectrumDensity,
+}
+
+/// The density of a pulse's spectrum that the moments describe (see [`crate::moments`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SpectrumDensity {
+    /// |X(f)|, the paper's ADFT.
+    #[default]
+    Magnitude,
+    /// |X(f)|²: weighs the formant peaks more against the harmonics' skirts and the floor.
+    Power,
 }
 
 impl Default for AnalysisSettings {
     fn default() -> Self {
-        AnalysisSettings { min_f0_hz: 60.0, max_f0_hz: 500.0, band_max_khz: 4.0, pre_emphasis: 0.97 }
+        AnalysisSettings {
+            min_f0_hz: 60.0,
+            max_f0_hz: 500.0,
+            band_max_khz: 4.0,
+            pre_emphasis: 0.97,
+            spectrum: SpectrumDensity::Magnitude,
+        }
     }
 }
