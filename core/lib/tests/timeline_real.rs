@@ -4,10 +4,15 @@
 //! vowel for the raw track and for the smoothed timeline.
 //!
 //! On constructed noisy input the smoothing reaches the 0.02 target with room to spare
-//! (`timeline_jitter.rs`). Here it does not: the built-in model's per-pulse values
-//! wander by tenths within a held vowel (its clusters lie closer together than a held
-//! vowel's moments drift), and no smoothing that keeps vowel changes within 80 ms can
-//! hold that still. This test pins what the timeline achieves so it cannot regress.
+//! (`timeline_jitter.rs`). With the built-in model it does not: within a held vowel the
+//! per-pulse moments wander across cluster edges for 50–250 ms at a time (median 0.08
+//! kHz from the vowel's own centre, a quarter of the takes over 0.15) and the values
+//! follow to a neighbouring sound's pose. The robust hold (a weighted median over
+//! frames) drops such runs where they are the minority; what remains are runs that look
+//! exactly like a short sound between neighbours as close as the built-in model's
+//! closest clusters (0.11–0.13 apart), which the timeline must keep
+//! (`short_sounds_stay_visible`). Measured: median 0.039 (raw 0.22, before the robust
+//! hold 0.060); a voice's own trained model meets 0.02 (second test).
 
 use std::path::{Path, PathBuf};
 
@@ -58,11 +63,16 @@ fn smoothing_steadies_held_vowels_of_real_analyses() {
                 smoothing_s: 0.0,
                 median_pulses: 1,
                 hold_s: 0.0,
+                median_hold_s: 0.0,
                 ..TimelineSettings::default()
             },
         ),
-        ("median + Gaussian", TimelineSettings { hold_s: 0.0, ..TimelineSettings::default() }),
-        ("default (with hold)", TimelineSettings::default()),
+        (
+            "median + Gaussian",
+            TimelineSettings { hold_s: 0.0, median_hold_s: 0.0, ..TimelineSettings::default() },
+        ),
+        ("+ hold filter", TimelineSettings { median_hold_s: 0.0, ..TimelineSettings::default() }),
+        ("default (+ robust hold)", TimelineSettings::default()),
     ];
     let mut rms: Vec<Vec<f64>> = vec![Vec::new(); variants.len()];
     let mut voices: Vec<PathBuf> =
@@ -103,19 +113,21 @@ fn smoothing_steadies_held_vowels_of_real_analyses() {
         println!("  {name:<20} RMS change median {median:.4}  90th pct {p90:.4}  max {max:.4}  takes over 0.02: {over}");
         medians.push(median);
     }
-    // What the timeline achieves on this model, as measured when this test was written
-    // (raw 0.22, median + Gaussian 0.10, default 0.06): guard against regressions.
-    assert!(medians[2] <= 0.35 * medians[0], "smoothing removes less than expected: {medians:?}");
+    // What the timeline achieves on this model, as measured (raw 0.22, median + Gaussian
+    // 0.10, + hold 0.060, default 0.039); the 0.02 is not met with the built-in
+    // model (see the file's comment). Guard against regressions.
+    assert!(medians[3] <= 0.25 * medians[0], "smoothing removes less than expected: {medians:?}");
     assert!(medians[2] <= 0.8 * medians[1], "the hold filter no longer helps: {medians:?}");
-    assert!(medians[2] <= 0.08, "held vowels jitter more than before: {medians:?}");
+    assert!(medians[3] <= 0.75 * medians[2], "the robust hold no longer helps: {medians:?}");
+    assert!(medians[3] <= 0.045, "held vowels jitter more than before: {medians:?}");
 }
 
 /// The same measurement with each voice's own trained model (trained on its sustained take
 /// at pitch 50 / speed 150 and both words; measured on the other two sustained takes): its
 /// clusters do not overlap the way the pooled built-in clusters do, so a held vowel stays
-/// on its sound's flat part more of the time. Measured: median 0.028 against the built-in
-/// model's 0.062 on the same takes — less than half, but still over the 0.02 target: the
-/// per-pulse moments of a held synthetic vowel scatter across its cluster's edge now and then.
+/// on its sound's flat part more of the time. Measured: median 0.019 (0.028 before the
+/// robust hold) against the built-in model's 0.039 on the same takes: the figure,
+/// RMS frame-to-frame change at most 0.02 at 30 fps, is met for the typical held vowel.
 #[test]
 fn own_trained_models_jitter_less_than_the_builtin() {
     let settings = TrainSettings::default();
@@ -170,5 +182,5 @@ fn own_trained_models_jitter_less_than_the_builtin() {
         quantile(&mut pooled, 0.9)
     );
     assert!(own_median < pooled_median, "a voice's own model no longer jitters less than the built-in");
-    assert!(own_median <= 0.035, "held vowels jitter more than before with their own model: {own_median:.4}");
+    assert!(own_median <= 0.02, "held vowels jitter more than 0.02 with their own model: {own_median:.4}");
 }

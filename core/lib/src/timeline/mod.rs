@@ -17,7 +17,10 @@
 //!    nearly together, what a viewer expects for hissing sounds — by
 //!    [`TimelineSettings::unvoiced_strength`], with ramps of
 //!    [`TimelineSettings::unvoiced_ramp_s`] so short bursts barely move the mouth.
-//! 3. **Smoothing** (zero phase): a *hold filter* that averages the mouth over
+//! 3. **Smoothing** (zero phase): a weighted median over
+//!    [`TimelineSettings::median_hold_s`] that drops the runs in which a held sound's
+//!    values flip to a neighbouring sound's pose (the median passes a lasting change
+//!    unchanged), then a *hold filter* that averages the mouth over
 //!    [`TimelineSettings::hold_s`] while the sound holds (a bilateral filter guided by
 //!    the pulses' spectral moments: frames whose moments differ are not mixed, so a
 //!    change of sound stays sharp), then a short Gaussian over the utterance's frames
@@ -173,6 +176,21 @@ pub struct TimelineSettings {
     /// so even with scattered moments a change between any two of its sounds keeps its
     /// speed (90 % within 80 ms), while a held sound's values are still averaged.
     pub hold_guide: f64,
+    /// Reach (standard deviation, seconds; the window is cut at 2σ) of the weighted median
+    /// over frames that runs before the hold filter; 0 turns it off. Real held vowels
+    /// flip to a neighbouring sound's pose for 50–250 ms at a time (their moments wander
+    /// across a cluster edge): averaging only blurs such runs, a median over a window
+    /// where they are the minority drops them, while a lasting change of sound passes it
+    /// unchanged and stays as fast. Sounds shorter than about half the window are kept
+    /// only where their moments differ from their neighbours' (see
+    /// [`Self::median_hold_guide`]).
+    pub median_hold_s: f64,
+    /// Moment distance (kHz and kHz², Euclidean) over which the weighted median's weight
+    /// falls to e^-1/2. 0.05 lets the wander of a held vowel's moments (median 0.08 on the
+    /// espeak voices) vote together while a 150 ms sound between neighbours 0.17 or more
+    /// away still reaches 90 % of its pose; closer neighbours (the built-in model's ae/o
+    /// and oo/ey, 0.11–0.13 apart) can lose sounds shorter than 200 ms to it.
+    pub median_hold_guide: f64,
     /// Silences shorter than this are bridged with an S-curve; longer ones close the mouth.
     pub short_silence_s: f64,
     /// Time from the neutral pose to an utterance's first pose, and from its last pose
@@ -211,6 +229,8 @@ impl Default for TimelineSettings {
             median_pulses: 5,
             hold_s: 0.3,
             hold_guide: 0.02,
+            median_hold_s: 0.3,
+            median_hold_guide: 0.05,
             short_silence_s: 0.5,
             lead_s: 0.1,
             close_ramp_s: 0.12,
@@ -238,6 +258,7 @@ impl TimelineSettings {
         let durations = [
             ("smoothing_s", self.smoothing_s, 0.5),
             ("hold_s", self.hold_s, 1.0),
+            ("median_hold_s", self.median_hold_s, 1.0),
             ("short_silence_s", self.short_silence_s, 10.0),
             ("lead_s", self.lead_s, 2.0),
             ("close_ramp_s", self.close_ramp_s, 2.0),
@@ -253,6 +274,12 @@ impl TimelineSettings {
         }
         if !(self.hold_guide > 0.0 && self.hold_guide <= 10.0) {
             return bad(format!("hold_guide must be above 0 and at most 10, got {}", self.hold_guide));
+        }
+        if !(self.median_hold_guide > 0.0 && self.median_hold_guide <= 10.0) {
+            return bad(format!(
+                "median_hold_guide must be above 0 and at most 10, got {}",
+                self.median_hold_guide
+            ));
         }
         if self.max_pulse_gap_s <= 0.0 {
             return bad("max_pulse_gap_s must be positive".into());
@@ -559,9 +586,21 @@ fn place_spans(spans: Vec<Span>, knots: &[Knot], settings: &TimelineSettings) ->
             let track = Track { knots: &span_knots, span: &span, settings };
             let box_poses: Vec<Pose> =
                 (first..=last).map(|k| track.frame_average(k as f64 / fps, fps)).collect();
-            let held = if settings.hold_s > 0.0 && !span_knots.is_empty() {
+            let guided = settings.hold_s > 0.0 || settings.median_hold_s > 0.0;
+            let held = if guided && !span_knots.is_empty() {
                 let guides = smooth::frame_guides(&span_knots_guides(&span_knots), first, last, fps);
-                smooth::hold_filter(&box_poses, &guides, settings.hold_s * fps, settings.hold_guide)
+                // The median weighs every frame below 30 fps and otherwise only frames
+                // 15–30 per second apart: a score of votes in its window are as steady
+                // as all, and its cost stays that of 30 fps at any frame rate.
+                let stride = ((fps / 15.0).floor() as usize).max(1);
+                let robust = smooth::median_hold(
+                    &box_poses,
+                    &guides,
+                    settings.median_hold_s * fps,
+                    settings.median_hold_guide,
+                    stride,
+                );
+                smooth::hold_filter(&robust, &guides, settings.hold_s * fps, settings.hold_guide)
             } else {
                 box_poses
             };

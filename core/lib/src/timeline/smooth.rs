@@ -1,7 +1,7 @@
-//! Zero-phase smoothing for whole files: a running median over pulses, then a Gaussian
-//! over frames.
+//! Zero-phase smoothing for whole files: a running median over pulses, a weighted median
+//! and a hold filter over frames (both guided by the spectral moments), then a Gaussian.
 //!
-//! Why these two filters:
+//! Why these filters:
 //! - The median (over an odd number of pulses) removes isolated outliers, which is what
 //!   predictor surfaces produce where training clusters overlap or the pitch tracker
 //!   slips, without delaying or rounding real steps (a median passes a step unchanged).
@@ -10,6 +10,14 @@
 //!   positive, so every output is a convex combination of inputs: smoothing can never
 //!   overshoot or leave the parameter range. Applied as a symmetric kernel it has zero
 //!   phase: a vowel change is centred where it happens instead of arriving late.
+//! - The weighted median over frames ([`median_hold`]) is what steadies real held vowels.
+//!   There the per-pulse moments wander across a cluster edge for 50–250 ms at a time,
+//!   so the values flip to a neighbouring sound's pose in runs that the pulse median is
+//!   too short for and that an average (the hold filter) can only blur, not remove. A
+//!   median over a long window drops such a run as long as it carries less than half
+//!   the window's weight, yet passes a lasting change of sound exactly: right after the
+//!   change the new sound holds the majority. Weighing frames by how close their moments
+//!   are keeps short sounds whose moments differ clearly from their neighbours'.
 
 /// Median of each parameter over a window of `window` values (odd; 1 leaves the data as
 /// is). Near the ends the window shrinks symmetrically so the filter stays centred.
@@ -135,6 +143,90 @@ pub(crate) fn frame_guides(
             })
         })
         .collect()
+}
+
+/// Largest number of frames one [`median_hold`] window weighs.
+const MEDIAN_HOLD_MAX: usize = 63;
+
+/// The robust hold: per frame and parameter, the weighted median of the frames within
+/// 2σ (σ = `sigma_frames`), each weighted by a Gaussian of time times a Gaussian of the
+/// distance between the two frames' spectral moments (σ = `guide_sigma`). Only every
+/// `stride`-th frame on either side is weighed (the window is symmetric about the frame,
+/// so the filter has zero phase); at most [`MEDIAN_HOLD_MAX`] frames per window.
+///
+/// Every output is one of the inputs, so it stays within their range and never becomes
+/// NaN. A step between two held values passes unchanged, and a run of frames that holds
+/// less than half of the weight around a frame cannot move it. Frames without moments
+/// neither change nor contribute, like in [`hold_filter`].
+pub(crate) fn median_hold(
+    values: &[[f32; 4]],
+    guides: &[Option<[f32; 2]>],
+    sigma_frames: f64,
+    guide_sigma: f64,
+    stride: usize,
+) -> Vec<[f32; 4]> {
+    let n = values.len();
+    let stride = stride.max(1);
+    let reach = ((2.0 * sigma_frames / stride as f64).floor() as usize).min(MEDIAN_HOLD_MAX / 2);
+    if n < 2 || reach == 0 {
+        return values.to_vec();
+    }
+    let taps: Vec<f32> =
+        (0..=reach).map(|k| (-0.5 * ((k * stride) as f64 / sigma_frames).powi(2)).exp() as f32).collect();
+    let inv_g = (-0.5 / (guide_sigma * guide_sigma)) as f32;
+    let mut out = values.to_vec();
+    let mut w = [0f32; MEDIAN_HOLD_MAX];
+    let mut v = [0f32; MEDIAN_HOLD_MAX];
+    let mut frames = [0usize; MEDIAN_HOLD_MAX];
+    for (i, o) in out.iter_mut().enumerate() {
+        let Some(gi) = guides[i] else { continue };
+        // The window's frames with moments and their weights.
+        let mut m = 0;
+        let back = (i / stride).min(reach);
+        for k in 0..=back + reach {
+            let j = i + k * stride - back * stride;
+            let Some(gj) = guides.get(j).copied().flatten() else { continue };
+            let (d0, d1) = (gj[0] - gi[0], gj[1] - gi[1]);
+            w[m] = taps[k.abs_diff(back)] * fast_exp(inv_g * (d0 * d0 + d1 * d1));
+            frames[m] = j;
+            m += 1;
+        }
+        let half = 0.5 * w[..m].iter().sum::<f32>();
+        for p in 0..4 {
+            for (x, &j) in v[..m].iter_mut().zip(&frames[..m]) {
+                *x = values[j][p];
+            }
+            o[p] = weighted_median(&v[..m], &w[..m], half);
+        }
+    }
+    out
+}
+
+/// The smallest of `values` at or below which at least `half` of the `weights` lie (the
+/// lower weighted median; `half` is half their sum). Without sorting: the weight at or
+/// below a value grows with the value, so once one value passes, larger ones need no
+/// test, and once one fails, smaller ones fail too; in the values' own order that leaves
+/// a handful of tests of a few dozen compare-and-adds each.
+fn weighted_median(values: &[f32], weights: &[f32], half: f32) -> f32 {
+    let (mut best, mut failed) = (f32::INFINITY, f32::NEG_INFINITY);
+    for &x in values {
+        if x >= best || x <= failed {
+            continue;
+        }
+        let below: f32 = values.iter().zip(weights).map(|(&y, &w)| if y <= x { w } else { 0.0 }).sum();
+        if below >= half {
+            best = x;
+        } else {
+            failed = x;
+        }
+    }
+    // No candidate only for non-finite input, which the timeline never passes; answer
+    // with an input all the same.
+    if best.is_finite() {
+        best
+    } else {
+        values[values.len() / 2]
+    }
 }
 
 /// The hold filter: a bilateral average over frames, weighted by a Gaussian of time
@@ -320,6 +412,130 @@ mod tests {
         assert_eq!(g[1], None, "no pulse within the frame's own interval");
         assert_eq!(g[3], None, "50 ms from both pulses");
         assert_eq!(g[6], Some([2.0, 2.0]));
+    }
+
+    /// The weighted median by sorting, for reference.
+    fn sorted_weighted_median(values: &[f32], weights: &[f32]) -> f32 {
+        let mut pairs: Vec<(f32, f32)> = values.iter().copied().zip(weights.iter().copied()).collect();
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let half = 0.5 * weights.iter().sum::<f32>();
+        let mut acc = 0.0;
+        for (v, w) in pairs {
+            acc += w;
+            if acc >= half {
+                return v;
+            }
+        }
+        unreachable!("the weights sum to twice half")
+    }
+
+    #[test]
+    fn weighted_median_matches_sorting() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for n in 1..40 {
+            // Values on a coarse grid, so ties occur too.
+            let values: Vec<f32> = (0..n).map(|_| (next() * 8.0).floor() / 8.0).collect();
+            let weights: Vec<f32> = (0..n).map(|_| next()).collect();
+            let half = 0.5 * weights.iter().sum::<f32>();
+            assert_eq!(weighted_median(&values, &weights, half), sorted_weighted_median(&values, &weights));
+        }
+        assert_eq!(weighted_median(&[3.0, 1.0, 2.0], &[1.0, 1.0, 1.0], 1.5), 2.0);
+        assert_eq!(weighted_median(&[3.0, 1.0, 2.0], &[5.0, 1.0, 1.0], 3.5), 3.0, "a heavy value wins");
+    }
+
+    /// Frames with the same moments throughout, as in a held vowel.
+    fn held(n: usize) -> Vec<Option<[f32; 2]>> {
+        vec![Some([1.2, 0.4]); n]
+    }
+
+    #[test]
+    fn median_hold_keeps_a_step_exactly_and_drops_a_short_run() {
+        // A step between two held values, with the moments holding too (the hard case:
+        // nothing but the majority tells the sides apart).
+        let step: Vec<[f32; 4]> = (0..60).map(|i| [if i < 30 { 0.0 } else { 1.0 }; 4]).collect();
+        for stride in [1, 2, 4] {
+            assert_eq!(median_hold(&step, &held(60), 9.0, 0.05, stride), step, "stride {stride}");
+        }
+        // A single outlier and a run of five frames (167 ms at 30 fps) inside a held value
+        // are removed without a trace.
+        let mut v = vec![[0.3f32, -0.2, 0.5, 0.0]; 60];
+        v[12] = [1.0, 0.9, -1.0, 1.0];
+        for x in &mut v[35..40] {
+            *x = [0.9, -0.75, 1.0, 0.2];
+        }
+        for (i, x) in median_hold(&v, &held(60), 9.0, 0.05, 2).iter().enumerate() {
+            assert_eq!(*x, [0.3, -0.2, 0.5, 0.0], "frame {i}");
+        }
+    }
+
+    #[test]
+    fn median_hold_keeps_a_short_sound_with_its_own_moments() {
+        // The same five-frame run, but its moments are those of another sound 0.2 away:
+        // it is a sound, not a wander, and stays.
+        let mut v = vec![[0.3f32, -0.2, 0.5, 0.0]; 60];
+        let mut g = held(60);
+        for i in 35..40 {
+            v[i] = [0.9, -0.75, 1.0, 0.2];
+            g[i] = Some([1.4, 0.4]);
+        }
+        assert_eq!(median_hold(&v, &g, 9.0, 0.05, 2), v);
+        // Frames without moments are left alone and do not vote.
+        g[10] = None;
+        v[10] = [1.0; 4];
+        let out = median_hold(&v, &g, 9.0, 0.05, 1);
+        assert_eq!(out[10], [1.0; 4]);
+        assert_eq!(out[9], v[9]);
+    }
+
+    #[test]
+    fn median_hold_is_zero_phase() {
+        // Reversing time reverses the output (up to ties at the exact middle of a step).
+        let v: Vec<[f32; 4]> =
+            (0..50).map(|i| [((i * 37) % 11) as f32 / 11.0, (i % 3) as f32, 0.5, (i / 10) as f32]).collect();
+        let g: Vec<Option<[f32; 2]>> = (0..50).map(|i| Some([1.0 + 0.01 * (i % 7) as f32, 0.3])).collect();
+        let forward = median_hold(&v, &g, 6.0, 0.05, 1);
+        let (mut rv, mut rg) = (v.clone(), g.clone());
+        rv.reverse();
+        rg.reverse();
+        let mut backward = median_hold(&rv, &rg, 6.0, 0.05, 1);
+        backward.reverse();
+        let same = forward.iter().zip(&backward).filter(|(a, b)| a == b).count();
+        assert!(same >= 45, "only {same} of 50 frames agree");
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn median_hold_outputs_are_inputs(
+            values in proptest::collection::vec(proptest::array::uniform4(-1.0f32..=1.0), 0..120),
+            moments in proptest::collection::vec(proptest::option::weighted(0.9, (0.5f32..2.0, 0.1f32..1.0)), 120),
+            sigma_frames in 0.0f64..40.0,
+            guide_sigma in 0.001f64..5.0,
+            stride in 1usize..9,
+        ) {
+            let guides: Vec<Option<[f32; 2]>> =
+                moments[..values.len()].iter().map(|m| m.map(|(a, b)| [a, b])).collect();
+            let out = median_hold(&values, &guides, sigma_frames, guide_sigma, stride);
+            proptest::prop_assert_eq!(out.len(), values.len());
+            for ((o, x), g) in out.iter().zip(&values).zip(&guides) {
+                if g.is_none() {
+                    proptest::prop_assert_eq!(o, x);
+                }
+                for p in 0..4 {
+                    // Every output is one of the parameter's inputs: finite and in range.
+                    proptest::prop_assert!(values.iter().any(|v| v[p] == o[p]), "{} is no input", o[p]);
+                    proptest::prop_assert!(o[p].is_finite());
+                }
+                if o != x {
+                    proptest::prop_assert!(sigma_frames >= 0.5 * stride as f64);
+                }
+            }
+        }
     }
 
     #[test]
