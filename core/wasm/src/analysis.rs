@@ -12,6 +12,7 @@
 //! the CLI's numbers for a WAV file reads it with this rather than with `decodeAudioData`.
 
 use lipsurf_core::analysis::Analyzer as CoreAnalyzer;
+use lipsurf_core::stream::BlockAnalysis;
 use lipsurf_core::wav::MonoAudio;
 #[cfg(feature = "full")]
 use lipsurf_core::Segment;
@@ -95,6 +96,66 @@ impl Analyzer {
             (Err(_), Some(why)) => Err(JsError::new(&why)),
             (Err(e), None) => Err(js_error(e)),
         }
+    }
+}
+
+/// A long input's analysis fed a block at a time (`lipsurf_core::stream`): JS hands over one
+/// block per `push` — so WASM memory holds one block, not the file — twice when `passes` is 2
+/// (a scan, then the analysis), and reads the result from `finish`. Inputs of at most
+/// 20 minutes have `passes` 1: they are collected and analysed whole, as `Analyzer::analyze`
+/// does (callers holding such an input whole may as well use that).
+#[wasm_bindgen]
+pub struct BlockAnalyzer {
+    inner: CoreAnalyzer,
+    blocks: Option<BlockAnalysis>,
+}
+
+#[wasm_bindgen]
+impl BlockAnalyzer {
+    /// `n_samples` mono samples at `sample_rate_hz` will follow; settings as for `Analyzer`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        settings_json: Option<String>,
+        sample_rate_hz: u32,
+        n_samples: usize,
+    ) -> std::result::Result<BlockAnalyzer, JsError> {
+        let mut inner = new_core_analyzer(settings_json.as_deref()).map_err(js_error)?;
+        let blocks = BlockAnalysis::new(&mut inner, sample_rate_hz, n_samples).map_err(js_error)?;
+        Ok(BlockAnalyzer { inner, blocks: Some(blocks) })
+    }
+
+    /// 2 when the input is read twice (long), 1 when it is collected and analysed whole.
+    #[wasm_bindgen(getter)]
+    pub fn passes(&self) -> usize {
+        self.blocks.as_ref().map_or(0, |b| b.passes())
+    }
+
+    /// True while another pass over the input, from its first sample, is wanted.
+    #[wasm_bindgen(getter)]
+    pub fn wants_samples(&self) -> bool {
+        self.blocks.as_ref().is_some_and(|b| b.wants_samples())
+    }
+
+    /// Rough fraction of the work done, 0‥1.
+    #[wasm_bindgen(getter)]
+    pub fn fraction_done(&self) -> f64 {
+        self.blocks.as_ref().map_or(1.0, |b| b.fraction_done())
+    }
+
+    /// The next samples of the current pass.
+    pub fn push(&mut self, block: &[f32]) -> std::result::Result<(), JsError> {
+        let Some(blocks) = &mut self.blocks else {
+            return Err(JsError::new("the analysis has already finished"));
+        };
+        blocks.push(&mut self.inner, block).map_err(js_error)
+    }
+
+    /// The analysis, once every pass has been fed (the handle cannot be fed again).
+    pub fn finish(&mut self) -> std::result::Result<AnalysisResult, JsError> {
+        let Some(blocks) = self.blocks.take() else {
+            return Err(JsError::new("the analysis has already finished"));
+        };
+        blocks.finish(&mut self.inner).map(AnalysisResult::from).map_err(js_error)
     }
 }
 

@@ -16,7 +16,7 @@ mod timeline;
 #[cfg(feature = "full")]
 mod train;
 
-pub use analysis::{decode_wav, AnalysisResult, Analyzer, DecodedWav};
+pub use analysis::{decode_wav, AnalysisResult, Analyzer, BlockAnalyzer, DecodedWav};
 
 use wasm_bindgen::JsError;
 
