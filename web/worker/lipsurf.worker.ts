@@ -240,17 +240,50 @@ async function samplesOf(audio: AudioPayload): Promise<Samples> {
   throw new Error(wavReaderError ?? 'the request holds no audio');
 }
 
+/** Samples copied into WASM memory per call when a long input is analysed block by block. */
+const BLOCK_SAMPLES = 1 << 17;
+
 function analyse(id: number, pcm: PcmAudio, settingsJson: string): { result: AnalysisResult; ms: number } {
   let last = -Infinity;
-  const t0 = performance.now();
-  const result = analyzerFor(settingsJson).analyze_with_progress(pcm.samples, pcm.sampleRateHz, (fraction) => {
+  const report = (fraction: number) => {
     const now = performance.now();
     if (now - last >= PROGRESS_INTERVAL_MS) {
       last = now;
       post({ type: 'progress', id, fraction });
     }
-  });
+  };
+  const t0 = performance.now();
+  const long = analyseInBlocks(pcm, settingsJson, report);
+  if (long) return { result: long, ms: performance.now() - t0 };
+  const result = analyzerFor(settingsJson).analyze_with_progress(pcm.samples, pcm.sampleRateHz, report);
   return { result, ms: performance.now() - t0 };
+}
+
+/**
+ * A long input (the core's `passes` is 2) fed to the WASM analysis one block at a time, twice,
+ * so WASM memory holds a block rather than the file; `null` for inputs analysed whole.
+ */
+function analyseInBlocks(pcm: PcmAudio, settingsJson: string, report: (fraction: number) => void): AnalysisResult | null {
+  const n = pcm.samples.length;
+  // Under a minute is always analysed whole (the core's blocks start beyond 20 minutes by
+  // default); bad input then gets the whole analysis' own messages.
+  if (!(pcm.sampleRateHz > 0) || n <= pcm.sampleRateHz * 60) return null;
+  const blocks =
+    settingsJson === ''
+      ? new api.BlockAnalyzer(undefined, pcm.sampleRateHz, n)
+      : new api.BlockAnalyzer(settingsJson, pcm.sampleRateHz, n);
+  try {
+    if (blocks.passes !== 2) return null;
+    while (blocks.wants_samples) {
+      for (let at = 0; at < n; at += BLOCK_SAMPLES) {
+        blocks.push(pcm.samples.subarray(at, Math.min(n, at + BLOCK_SAMPLES)));
+        report(blocks.fraction_done);
+      }
+    }
+    return blocks.finish();
+  } finally {
+    blocks.free();
+  }
 }
 
 function freeFile(f: FileState | null): void {
