@@ -106,8 +106,12 @@ fn decode_into(format: Format, data: &[u8], first: usize, out: &mut Vec<f32>) ->
             )))
         }
     };
-    if let Some(i) = out[start..].iter().position(|v| !v.is_finite()) {
-        return Err(Error::Wav(format!("sample {} is not a finite number", first + i)));
+    // Integer codes always decode to finite values; only float data needs the scan (a pass
+    // over every sample, which for a 10-minute file is a measurable part of the read).
+    if format.encoding == Encoding::Float {
+        if let Some(i) = out[start..].iter().position(|v| !v.is_finite()) {
+            return Err(Error::Wav(format!("sample {} is not a finite number", first + i)));
+        }
     }
     Ok(())
 }
