@@ -18,8 +18,9 @@
 //!    surfaces are flat at the sound's table values, so a take that lands anywhere in its
 //!    cluster reads as that sound. With fewer points (12, or one per 8 pulses) the flat
 //!    part shrinks towards the centre and more of the cluster is a slope towards a
-//!    neighbour (tests/accuracy_espeak.rs, trained on one take set per voice: 80.8 % of the
-//!    other takes classified right with 12 points, 83.8 % with 24; mouth error 0.111 → 0.094).
+//!    neighbour (tests/accuracy_espeak.rs, trained on one take set per voice, with magnitude
+//!    spectra: 80.8 % of the other takes classified right with 12 points, 83.8 % with 24;
+//!    mouth error 0.111 → 0.094).
 //! 5. A report per sound (pulses used, spread, overlap with the others) and plain-language
 //!    warnings are returned with the model.
 
@@ -29,7 +30,7 @@ use crate::model::{
     SoundCluster, SpeakerStats, TakeRecord, MODEL_FORMAT, MODEL_VERSION,
 };
 use crate::surface::SurfaceSettings;
-use crate::{Analysis, AnalysisSettings, Error, MouthParams, Pulse, Result, SegmentKind};
+use crate::{Analysis, AnalysisSettings, Error, MouthParams, Pulse, Result, SegmentKind, SpectrumDensity};
 use std::ops::Range;
 
 /// A labelled recording.
@@ -73,9 +74,19 @@ pub struct TrainSettings {
 }
 
 impl Default for TrainSettings {
+    /// A speaker's own model takes its moments from the power spectrum with pre-emphasis 0.8
+    /// over 0–4 kHz (the analysis contract's default is the paper's magnitude spectrum with
+    /// 0.97): on the espeak-ng fixtures the power density separates a voice's sounds better
+    /// across pitch and speed (tests/accuracy_espeak.rs: 89.2 % of other takes classified
+    /// right, 4 voices ≥ 90 %, against 83.8 % and 1 with the contract's settings; mouth error
+    /// 0.066 against 0.094). The model records these settings and is always applied with them.
     fn default() -> Self {
         TrainSettings {
-            analysis: AnalysisSettings::default(),
+            analysis: AnalysisSettings {
+                spectrum: SpectrumDensity::Power,
+                pre_emphasis: 0.8,
+                ..AnalysisSettings::default()
+            },
             surface: SurfaceSettings::default(),
             adaptation: AdaptationSettings::none(),
             max_points_per_sound: 24,
