@@ -200,6 +200,7 @@ async function main() {
   const load = readJson('load-bench.json');
   const live = readJson('live-bench.json');
   const train = readJson('train-bench.json');
+  const memory = readJson('memory-bench.json');
   const first = firstLoadSizes(load?.assets ?? null);
 
   banner('figures');
@@ -299,6 +300,15 @@ async function main() {
       `first build on a fresh page: median ${ms(train.first_ms.median)}, max ${ms(train.first_ms.max)} of ${train.freshPages}; ` +
         `rebuilds median ${ms(train.rebuild_ms.median)}, max ${ms(train.rebuild_ms.max)} of ${train.rebuild_ms.count} ` +
         `(target ≤ 50 ms; ${train.takes} takes; worker warm-up at start-up ${ms(train.warmUp_ms)}); load ${train.load[0]}`,
+    ]);
+  }
+  if (memory) {
+    const mib = (v) => `${Number(v).toFixed(1)} MiB`;
+    rows.push([
+      '1-hour file in Chromium',
+      `${memory.minutes} min mono ${memory.rate_hz} Hz (${mib(memory.file_mib)}) dropped to done in ${memory.drop_to_done_s.toFixed(1)} s; ` +
+        `page JS heap ${mib(memory.js_heap_used_mib.before)} → peak ${mib(memory.js_heap_used_mib.peak)}; ` +
+        `all Chromium processes' RSS ${mib(memory.chromium_rss_mib.before)} → peak ${mib(memory.chromium_rss_mib.peak)}`,
     ]);
   }
   const width = Math.max(...rows.map(([k]) => k.length));

@@ -1,0 +1,105 @@
+// Memory for a 1-hour file in Chromium (issue 8): a mono 16 kHz WAV of real speech is dropped
+// on the Animate page, and the page's JS heap (CDP Performance metrics) and the browser's
+// resident memory (all its processes, sampled every 100 ms) are read before the drop and at
+// their peak until the analysis is done. Writes memory-bench.json next to LIPSURF_BENCH_OUT.
+
+import { execFileSync } from 'node:child_process';
+import { readFileSync, writeFileSync } from 'node:fs';
+import { dirname, join } from 'node:path';
+import { expect, test } from '@playwright/test';
+import { ARCTIC, openApp } from '../e2e/support.ts';
+
+const MINUTES = 60;
+const RATE_HZ = 16_000;
+
+/** The arctic clip repeated to `minutes` of mono 16-bit PCM at 16 kHz. */
+function hourWav(minutes: number): Buffer {
+  const clip = readFileSync(ARCTIC).subarray(44);
+  const dataBytes = RATE_HZ * 60 * minutes * 2;
+  const out = Buffer.alloc(44 + dataBytes);
+  out.write('RIFF', 0, 'latin1');
+  out.writeUInt32LE(36 + dataBytes, 4);
+  out.write('WAVEfmt ', 8, 'latin1');
+  out.writeUInt32LE(16, 16);
+  out.writeUInt16LE(1, 20);
+  out.writeUInt16LE(1, 22);
+  out.writeUInt32LE(RATE_HZ, 24);
+  out.writeUInt32LE(RATE_HZ * 2, 28);
+  out.writeUInt16LE(2, 32);
+  out.writeUInt16LE(16, 34);
+  out.write('data', 36, 'latin1');
+  out.writeUInt32LE(dataBytes, 40);
+  for (let at = 44; at < out.length; at += clip.length) clip.copy(out, at, 0, Math.min(clip.length, out.length - at));
+  return out;
+}
+
+/** Resident memory of every running Chromium process, in MiB. */
+function chromiumRssMiB(): number {
+  try {
+    const out = execFileSync('ps', ['-C', 'chromium', '-o', 'rss='], { encoding: 'utf8' });
+    return out.split('\n').reduce((sum, line) => sum + (Number(line.trim()) || 0), 0) / 1024;
+  } catch {
+    return NaN;
+  }
+}
+
+test('a 1-hour file: JS heap and browser memory', async ({ page }) => {
+  test.setTimeout(170_000);
+  const wav = hourWav(MINUTES);
+  // In parts: the DevTools pipe refuses a single message over 100 MiB.
+  const PART = 16 * 2 ** 20;
+  const parts = Math.ceil(wav.length / PART);
+  await page.route('**/__hour/part-*', (route) => {
+    const k = Number(new URL(route.request().url()).pathname.split('-').pop());
+    return route.fulfill({ status: 200, contentType: 'application/octet-stream', body: wav.subarray(k * PART, (k + 1) * PART) });
+  });
+  await openApp(page);
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Performance.enable');
+  const heap = async () => {
+    const { metrics } = await cdp.send('Performance.getMetrics');
+    const get = (name: string) => (metrics.find((m) => m.name === name)?.value ?? NaN) / 2 ** 20;
+    return { used: get('JSHeapUsedSize'), total: get('JSHeapTotalSize') };
+  };
+  await page.evaluate(async (parts) => {
+    const blobs: Blob[] = [];
+    for (let k = 0; k < parts; k++) blobs.push(await (await fetch(`/__hour/part-${k}`)).blob());
+    const dt = new DataTransfer();
+    dt.items.add(new File(blobs, 'one-hour.wav', { type: 'audio/wav' }));
+    (window as unknown as { __hourDrop: DataTransfer }).__hourDrop = dt;
+  }, parts);
+  const before = { heap: await heap(), rss: chromiumRssMiB() };
+  let peakRss = before.rss;
+  let peakHeap = before.heap.used;
+  let sampling = true;
+  const sampler = (async () => {
+    while (sampling) {
+      peakRss = Math.max(peakRss, chromiumRssMiB());
+      peakHeap = Math.max(peakHeap, (await heap()).used);
+      await new Promise((r) => setTimeout(r, 100));
+    }
+  })();
+  const t0 = Date.now();
+  await page.evaluate(() => {
+    const dt = (window as unknown as { __hourDrop: DataTransfer }).__hourDrop;
+    document.body.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  });
+  await expect(page.locator('#app')).toHaveAttribute('data-state', /^(done|error)$/, { timeout: 150_000 });
+  const seconds = (Date.now() - t0) / 1000;
+  sampling = false;
+  await sampler;
+  await expect(page.locator('#app')).toHaveAttribute('data-state', 'done');
+  await expect(page.locator('#result-duration')).toHaveText(`${(MINUTES * 60).toFixed(3)} s at ${RATE_HZ} Hz`);
+  const after = { heap: await heap(), rss: chromiumRssMiB() };
+  const result = {
+    minutes: MINUTES,
+    rate_hz: RATE_HZ,
+    file_mib: wav.length / 2 ** 20,
+    drop_to_done_s: seconds,
+    js_heap_used_mib: { before: before.heap.used, peak: peakHeap, after: after.heap.used },
+    chromium_rss_mib: { before: before.rss, peak: peakRss, after: after.rss },
+  };
+  console.log(`1-hour file: ${JSON.stringify(result)}`);
+  const output = process.env['LIPSURF_BENCH_OUT'];
+  if (output) writeFileSync(join(dirname(output), 'memory-bench.json'), JSON.stringify(result, null, 2));
+});
