@@ -7,7 +7,7 @@ import { execFileSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { expect, test } from '@playwright/test';
-import { ARCTIC, openApp } from '../e2e/support.ts';
+import { ARCTIC, openApp, wavHeader } from '../e2e/support.ts';
 
 const MINUTES = 60;
 const RATE_HZ = 16_000;
@@ -17,18 +17,7 @@ function hourWav(minutes: number): Buffer {
   const clip = readFileSync(ARCTIC).subarray(44);
   const dataBytes = RATE_HZ * 60 * minutes * 2;
   const out = Buffer.alloc(44 + dataBytes);
-  out.write('RIFF', 0, 'latin1');
-  out.writeUInt32LE(36 + dataBytes, 4);
-  out.write('WAVEfmt ', 8, 'latin1');
-  out.writeUInt32LE(16, 16);
-  out.writeUInt16LE(1, 20);
-  out.writeUInt16LE(1, 22);
-  out.writeUInt32LE(RATE_HZ, 24);
-  out.writeUInt32LE(RATE_HZ * 2, 28);
-  out.writeUInt16LE(2, 32);
-  out.writeUInt16LE(16, 34);
-  out.write('data', 36, 'latin1');
-  out.writeUInt32LE(dataBytes, 40);
+  wavHeader(RATE_HZ, dataBytes).copy(out);
   for (let at = 44; at < out.length; at += clip.length) clip.copy(out, at, 0, Math.min(clip.length, out.length - at));
   return out;
 }

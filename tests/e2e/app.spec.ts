@@ -3,25 +3,7 @@
 
 import { expect, test } from '@playwright/test';
 import { readFileSync } from 'node:fs';
-import { analyzeFile, ARCTIC, lastAnalysis, openApp, recordCspViolations } from './support.ts';
-
-/** A canonical 44-byte header of a mono 16-bit PCM WAV file whose data chunk claims `dataBytes`. */
-function wavHeader(rateHz: number, dataBytes: number): Buffer {
-  const h = Buffer.alloc(44);
-  h.write('RIFF', 0, 'latin1');
-  h.writeUInt32LE(36 + dataBytes, 4);
-  h.write('WAVEfmt ', 8, 'latin1');
-  h.writeUInt32LE(16, 16);
-  h.writeUInt16LE(1, 20); // PCM
-  h.writeUInt16LE(1, 22); // mono
-  h.writeUInt32LE(rateHz, 24);
-  h.writeUInt32LE(rateHz * 2, 28);
-  h.writeUInt16LE(2, 32);
-  h.writeUInt16LE(16, 34);
-  h.write('data', 36, 'latin1');
-  h.writeUInt32LE(dataBytes, 40);
-  return h;
-}
+import { analyzeFile, ARCTIC, lastAnalysis, openApp, recordCspViolations, wavHeader } from './support.ts';
 
 test('loads the WASM analysis and shows the pulses of a real recording', async ({ page }) => {
   const violations = await recordCspViolations(page);

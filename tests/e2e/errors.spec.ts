@@ -4,7 +4,7 @@
 import { readFileSync } from 'node:fs';
 import { expect, test, type Page } from '@playwright/test';
 import { join } from 'node:path';
-import { ARCTIC, openApp, repoRoot } from './support.ts';
+import { ARCTIC, openApp, repoRoot, wavHeader } from './support.ts';
 import { dropFile, settled, shownTimeline, guardThePage } from './drop-helpers.ts';
 
 guardThePage();
@@ -12,20 +12,7 @@ guardThePage();
 /** A mono 16-bit PCM WAV file of `samples`. */
 function wav(rateHz: number, samples: Int16Array, formatCode = 1): Buffer {
   const data = Buffer.from(samples.buffer, samples.byteOffset, samples.byteLength);
-  const h = Buffer.alloc(44);
-  h.write('RIFF', 0, 'latin1');
-  h.writeUInt32LE(36 + data.length, 4);
-  h.write('WAVEfmt ', 8, 'latin1');
-  h.writeUInt32LE(16, 16);
-  h.writeUInt16LE(formatCode, 20);
-  h.writeUInt16LE(1, 22);
-  h.writeUInt32LE(rateHz, 24);
-  h.writeUInt32LE(rateHz * 2, 28);
-  h.writeUInt16LE(2, 32);
-  h.writeUInt16LE(16, 34);
-  h.write('data', 36, 'latin1');
-  h.writeUInt32LE(data.length, 40);
-  return Buffer.concat([h, data]);
+  return Buffer.concat([wavHeader(rateHz, data.length, 1, formatCode), data]);
 }
 
 /** What must survive an error: the readout's timeline, the pulse count, a working Play button. */

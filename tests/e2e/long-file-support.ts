@@ -4,7 +4,7 @@
 
 import { readFileSync } from 'node:fs';
 import type { Page } from '@playwright/test';
-import { ARCTIC } from './support.ts';
+import { ARCTIC, wavHeader } from './support.ts';
 
 /**
  * The arctic clip (4 s, 16 kHz) played back to back at speeds from 0.97 to 1.03 (linear
@@ -16,18 +16,7 @@ export function longStereoWav(minutes: number): Buffer {
   const clipFrames = clip.length / 2;
   const frames = 16_000 * 60 * minutes;
   const out = Buffer.alloc(44 + frames * 4);
-  out.write('RIFF', 0, 'latin1');
-  out.writeUInt32LE(36 + frames * 4, 4);
-  out.write('WAVEfmt ', 8, 'latin1');
-  out.writeUInt32LE(16, 16);
-  out.writeUInt16LE(1, 20);
-  out.writeUInt16LE(2, 22);
-  out.writeUInt32LE(16_000, 24);
-  out.writeUInt32LE(16_000 * 4, 28);
-  out.writeUInt16LE(4, 32);
-  out.writeUInt16LE(16, 34);
-  out.write('data', 36, 'latin1');
-  out.writeUInt32LE(frames * 4, 40);
+  wavHeader(16_000, frames * 4, 2).copy(out);
   let repeat = 0;
   let pos = 0;
   for (let i = 0; i < frames; i++) {

@@ -10,6 +10,27 @@ export const repoRoot = fileURLToPath(new URL('../..', import.meta.url));
 export const fixture = (relative: string) => join(repoRoot, 'tests', 'fixtures', relative);
 export const ARCTIC = fixture('real/arctic_a0007.wav');
 
+/**
+ * A canonical 44-byte WAV header of 16-bit samples (`formatCode` 1 = PCM) whose data chunk
+ * claims `dataBytes`: for the files the tests build.
+ */
+export function wavHeader(rateHz: number, dataBytes: number, channels = 1, formatCode = 1): Buffer {
+  const h = Buffer.alloc(44);
+  h.write('RIFF', 0, 'latin1');
+  h.writeUInt32LE(36 + dataBytes, 4);
+  h.write('WAVEfmt ', 8, 'latin1');
+  h.writeUInt32LE(16, 16);
+  h.writeUInt16LE(formatCode, 20);
+  h.writeUInt16LE(channels, 22);
+  h.writeUInt32LE(rateHz, 24);
+  h.writeUInt32LE(rateHz * 2 * channels, 28);
+  h.writeUInt16LE(2 * channels, 32);
+  h.writeUInt16LE(16, 34);
+  h.write('data', 36, 'latin1');
+  h.writeUInt32LE(dataBytes, 40);
+  return h;
+}
+
 /** The CLI's `analyze` document (issue 2's contract). */
 export interface TimelineDocument {
   format: string;
