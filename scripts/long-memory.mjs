@@ -13,6 +13,7 @@ import { closeSync, existsSync, openSync, readFileSync, rmSync, writeSync } from
 import { loadavg, tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { wavHeader } from './wav-header.mjs';
 
 const root = fileURLToPath(new URL('..', import.meta.url));
 const targetDir = process.env.CARGO_TARGET_DIR ?? join(root, 'target');
@@ -35,19 +36,7 @@ function clipAt48k() {
 /** A canonical WAV file of `seconds` of the clip repeated, written block by block. */
 function writeLong(path, seconds, pcm) {
   const bytes = seconds * RATE_HZ * 2;
-  const header = Buffer.alloc(44);
-  header.write('RIFF', 0, 'latin1');
-  header.writeUInt32LE(36 + bytes, 4);
-  header.write('WAVEfmt ', 8, 'latin1');
-  header.writeUInt32LE(16, 16);
-  header.writeUInt16LE(1, 20);
-  header.writeUInt16LE(1, 22);
-  header.writeUInt32LE(RATE_HZ, 24);
-  header.writeUInt32LE(RATE_HZ * 2, 28);
-  header.writeUInt16LE(2, 32);
-  header.writeUInt16LE(16, 34);
-  header.write('data', 36, 'latin1');
-  header.writeUInt32LE(bytes, 40);
+  const header = wavHeader(RATE_HZ, bytes);
   const fd = openSync(path, 'w');
   writeSync(fd, header);
   for (let left = bytes; left > 0; left -= Math.min(left, pcm.length)) writeSync(fd, pcm, 0, Math.min(left, pcm.length));
