@@ -1,7 +1,11 @@
 // Memory for a 1-hour file in Chromium (issue 8): a mono 16 kHz WAV of real speech is dropped
-// on the Animate page, and the page's JS heap (CDP Performance metrics) and the browser's
-// resident memory (all its processes, sampled every 100 ms) are read before the drop and at
-// their peak until the analysis is done. Writes memory-bench.json next to LIPSURF_BENCH_OUT.
+// on the Animate page, and the page's JS heap (CDP Performance metrics), the analysis worker's
+// WASM memory (its linear memories' size, read through Playwright's handle on the worker; a
+// memory never shrinks, so the value after is its peak) and the browser's resident memory (all
+// its processes, sampled every 100 ms) are read before the drop and at their peak until the
+// analysis is done. The worker's own JS heap is not read: headless Chromium offers no
+// per-worker figure here, and the RSS holds it. Writes memory-bench.json next to
+// LIPSURF_BENCH_OUT.
 
 import { execFileSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
@@ -57,15 +61,20 @@ test('a 1-hour file: JS heap and browser memory', async ({ page }) => {
     dt.items.add(new File(blobs, 'one-hour.wav', { type: 'audio/wav' }));
     (window as unknown as { __hourDrop: DataTransfer }).__hourDrop = dt;
   }, parts);
-  const before = { heap: await heap(), rss: chromiumRssMiB() };
+  const worker = page.workers().find((w) => w.url().includes('lipsurf.worker'));
+  expect(worker, 'the analysis worker runs').toBeTruthy();
+  const wasmMiB = async () =>
+    (await worker!.evaluate(() => (self as unknown as { __lipsurfWasmBytes: () => number }).__lipsurfWasmBytes())) / 2 ** 20;
+  const before = { heap: await heap(), rss: chromiumRssMiB(), wasm: await wasmMiB() };
   let peakRss = before.rss;
   let peakHeap = before.heap.used;
   let sampling = true;
+  const pause = () => new Promise((r) => setTimeout(r, 100));
   const sampler = (async () => {
     while (sampling) {
       peakRss = Math.max(peakRss, chromiumRssMiB());
       peakHeap = Math.max(peakHeap, (await heap()).used);
-      await new Promise((r) => setTimeout(r, 100));
+      await pause();
     }
   })();
   const t0 = Date.now();
@@ -79,7 +88,7 @@ test('a 1-hour file: JS heap and browser memory', async ({ page }) => {
   await sampler;
   await expect(page.locator('#app')).toHaveAttribute('data-state', 'done');
   await expect(page.locator('#result-duration')).toHaveText(`${(MINUTES * 60).toFixed(3)} s at ${RATE_HZ} Hz`);
-  const after = { heap: await heap(), rss: chromiumRssMiB() };
+  const after = { heap: await heap(), rss: chromiumRssMiB(), wasm: await wasmMiB() };
   const result = {
     minutes: MINUTES,
     rate_hz: RATE_HZ,
@@ -87,6 +96,7 @@ test('a 1-hour file: JS heap and browser memory', async ({ page }) => {
     drop_to_done_s: seconds,
     js_heap_used_mib: { before: before.heap.used, peak: peakHeap, after: after.heap.used },
     chromium_rss_mib: { before: before.rss, peak: peakRss, after: after.rss },
+    worker_wasm_mib: { before: before.wasm, after: after.wasm },
   };
   console.log(`1-hour file: ${JSON.stringify(result)}`);
   const output = process.env['LIPSURF_BENCH_OUT'];

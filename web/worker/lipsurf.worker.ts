@@ -62,11 +62,22 @@ let api = lite as unknown as typeof Full;
 let fullLoaded = false;
 let fullLoading: Promise<void> | null = null;
 
+/** The linear memories of the modules instantiated here (the first-load one, then the full one). */
+const wasmMemories: WebAssembly.Memory[] = [];
+// Read by the memory bench through Playwright's handle on this worker: the bytes of WASM memory
+// the worker holds (a memory only grows, so this is also its peak).
+(self as unknown as { __lipsurfWasmBytes: () => number }).__lipsurfWasmBytes = () =>
+  wasmMemories.reduce((sum, m) => sum + m.buffer.byteLength, 0);
+
 /** Set by the page's `init` message: the module it compiled, or null to fetch it here. */
 let startInit: (module: WebAssembly.Module | null) => void = () => undefined;
 const ready = new Promise<WebAssembly.Module | null>((resolve) => {
   startInit = resolve;
-}).then((module) => initLite({ module_or_path: module ?? new URL('../pkg/lipsurf_wasm_lite_bg.wasm', import.meta.url) }));
+})
+  .then((module) => initLite({ module_or_path: module ?? new URL('../pkg/lipsurf_wasm_lite_bg.wasm', import.meta.url) }))
+  .then((instance) => {
+    wasmMemories.push(instance.memory);
+  });
 ready.then(
   () => post({ type: 'ready' }),
   (e: unknown) =>
@@ -116,7 +127,8 @@ function useFull(): Promise<void> {
   if (fullLoaded) return Promise.resolve();
   fullLoading ??= (async () => {
     const full = await import('../pkg/lipsurf_wasm.js');
-    await full.default({ module_or_path: new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url) });
+    const instance = await full.default({ module_or_path: new URL('../pkg/lipsurf_wasm_bg.wasm', import.meta.url) });
+    wasmMemories.push(instance.memory);
     model?.model.free();
     model = null;
     modelView?.view.free();
