@@ -252,6 +252,112 @@ impl WavReader {
     }
 }
 
+/// A WAV file decoded as its bytes arrive, for callers that read the file in slices (the
+/// browser reads a dropped file through `Blob.slice`): made from the file's first bytes, it
+/// turns the data chunk's bytes, cut anywhere (a slice may end inside a frame), into the same
+/// mono samples [`decode_wav`] gives for the whole file, holding at most one partial frame.
+#[derive(Debug, Clone)]
+pub struct WavStream {
+    format: Format,
+    data_at: usize,
+    frames: usize,
+    /// Frames decoded since the start (or the last rewind).
+    next: usize,
+    /// The bytes of a frame the last slice ended inside.
+    carry: Vec<u8>,
+}
+
+impl WavStream {
+    /// Reads the header from `head`, the file's first bytes (they must reach the data chunk's
+    /// first sample), of a file of `file_bytes` bytes. The checks and messages are
+    /// [`decode_wav`]'s; a header running past `head` inside the file is an error of its own.
+    pub fn new(head: &[u8], file_bytes: usize) -> Result<WavStream> {
+        if file_bytes < head.len() {
+            return Err(Error::InvalidInput(format!(
+                "{} header bytes were given for a file of {file_bytes} bytes",
+                head.len()
+            )));
+        }
+        check_header(head)?;
+        let (format, data_at, data_len) = walk(file_bytes, &mut |at, n| match at.checked_add(n) {
+            Some(end) if end <= head.len() => Ok(Some(head[at..end].to_vec())),
+            Some(end) if end <= file_bytes => {
+                Err(Error::Wav(format!("the WAV header runs past the first {} bytes read", head.len())))
+            }
+            _ => Ok(None),
+        })?;
+        let frames = data_len / (format.channels * format.width);
+        if frames == 0 {
+            return Err(Error::Wav("the file holds no audio samples".into()));
+        }
+        Ok(WavStream { format, data_at, frames, next: 0, carry: Vec::new() })
+    }
+
+    pub fn sample_rate_hz(&self) -> u32 {
+        self.format.sample_rate_hz
+    }
+
+    pub fn channels(&self) -> usize {
+        self.format.channels
+    }
+
+    /// Samples (frames of all channels) in the file.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Bytes of one frame (every channel's sample).
+    pub fn frame_bytes(&self) -> usize {
+        self.format.channels * self.format.width
+    }
+
+    /// Offset of the data chunk's first byte in the file.
+    pub fn data_offset(&self) -> usize {
+        self.data_at
+    }
+
+    /// Bytes of the data chunk's whole frames (what [`WavStream::push`] reads).
+    pub fn data_bytes(&self) -> usize {
+        self.frames * self.frame_bytes()
+    }
+
+    /// Frames decoded so far.
+    pub fn frames_done(&self) -> usize {
+        self.next
+    }
+
+    /// Back to the first sample (another pass over the file).
+    pub fn rewind(&mut self) {
+        self.next = 0;
+        self.carry.clear();
+    }
+
+    /// Decodes the next `bytes` of the data chunk, continuing where the last call stopped,
+    /// and appends the frames they complete, mixed to mono, to `out`. Bytes past the last
+    /// whole frame are ignored.
+    pub fn push(&mut self, bytes: &[u8], out: &mut Vec<f32>) -> Result<()> {
+        let frame_bytes = self.frame_bytes();
+        let left = self.data_bytes() - (self.next * frame_bytes + self.carry.len());
+        let mut rest = &bytes[..bytes.len().min(left)];
+        if !self.carry.is_empty() {
+            let need = (frame_bytes - self.carry.len()).min(rest.len());
+            self.carry.extend_from_slice(&rest[..need]);
+            rest = &rest[need..];
+            if self.carry.len() < frame_bytes {
+                return Ok(());
+            }
+            decode_into(self.format, &self.carry, self.next, out)?;
+            self.next += 1;
+            self.carry.clear();
+        }
+        let whole = rest.len() / frame_bytes * frame_bytes;
+        decode_into(self.format, &rest[..whole], self.next, out)?;
+        self.next += whole / frame_bytes;
+        self.carry.extend_from_slice(&rest[whole..]);
+        Ok(())
+    }
+}
+
 /// Read a `fmt ` chunk body (at least the 16 bytes of PCMWAVEFORMAT).
 fn parse_format(body: &[u8]) -> Result<Format> {
     if body.len() < 16 {
@@ -660,5 +766,150 @@ mod tests {
         let mut ext = extensible(16, 1);
         ext[10] = 0x42;
         assert!(e(&raw_wav(WAVE_FORMAT_EXTENSIBLE, 1, 8_000, 2, 16, &ext, &[0; 4])).contains("sub-format"));
+    }
+
+    /// The formats the stream is checked on: (tag, bytes per sample, declared bits, fmt extra).
+    fn stream_formats() -> Vec<(u16, u16, u16, Vec<u8>)> {
+        vec![
+            (WAVE_FORMAT_PCM, 1, 8, vec![]),
+            (WAVE_FORMAT_PCM, 2, 16, vec![]),
+            (WAVE_FORMAT_PCM, 3, 24, vec![]),
+            (WAVE_FORMAT_PCM, 4, 32, vec![]),
+            (WAVE_FORMAT_EXTENSIBLE, 4, 32, extensible(24, WAVE_FORMAT_PCM)),
+            (WAVE_FORMAT_IEEE_FLOAT, 4, 32, vec![]),
+            (WAVE_FORMAT_IEEE_FLOAT, 8, 64, vec![]),
+            (WAVE_FORMAT_ALAW, 1, 8, 0u16.to_le_bytes().to_vec()),
+            (WAVE_FORMAT_MULAW, 1, 8, 0u16.to_le_bytes().to_vec()),
+        ]
+    }
+
+    /// Every sample of `file` through a [`WavStream`], the data chunk cut into slices of the
+    /// sizes in `cuts` (cycled), twice (the second pass after a rewind must repeat the first).
+    fn streamed(file: &[u8], head_bytes: usize, cuts: &[usize]) -> Result<Vec<f32>> {
+        let mut stream = WavStream::new(&file[..head_bytes.min(file.len())], file.len())?;
+        let mut passes = Vec::new();
+        for _ in 0..2 {
+            stream.rewind();
+            let mut out = Vec::new();
+            let (mut at, end) = (stream.data_offset(), file.len());
+            for &cut in cuts.iter().cycle() {
+                if at >= end {
+                    break;
+                }
+                let next = (at + cut.max(1)).min(end);
+                stream.push(&file[at..next], &mut out)?;
+                at = next;
+            }
+            assert_eq!(stream.frames_done(), stream.frames());
+            assert_eq!(out.len(), stream.frames());
+            passes.push(out);
+        }
+        assert_eq!(passes[0], passes[1], "a rewound stream decodes the same samples");
+        Ok(passes.swap_remove(0))
+    }
+
+    /// Same samples, bit for bit, or the same error.
+    fn assert_stream_is_whole(file: &[u8], head_bytes: usize, cuts: &[usize], what: &str) {
+        let whole = decode_wav(file);
+        let stream = streamed(file, head_bytes, cuts);
+        match (whole, stream) {
+            (Ok(w), Ok(s)) => {
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&w.samples), bits(&s), "{what}");
+            }
+            (Err(w), Err(s)) => assert_eq!(w.to_string(), s.to_string(), "{what}"),
+            (w, s) => panic!("{what}: whole {w:?}, streamed {s:?}"),
+        }
+    }
+
+    #[test]
+    fn the_stream_decodes_what_decode_wav_decodes() {
+        let mut seed = 0x2545_F491u32;
+        let mut byte = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            (seed >> 24) as u8
+        };
+        for (tag, width, bits, extra) in stream_formats() {
+            for channels in 1..=8u16 {
+                let frame = (width * channels) as usize;
+                let data: Vec<u8> = if tag == WAVE_FORMAT_IEEE_FLOAT {
+                    // Finite values (random bytes would mostly be refused as NaN).
+                    (0..37 * channels as usize)
+                        .flat_map(|i| {
+                            let v = ((i as f64) * 0.37).sin() * 0.9;
+                            if width == 4 {
+                                (v as f32).to_le_bytes().to_vec()
+                            } else {
+                                v.to_le_bytes().to_vec()
+                            }
+                        })
+                        .collect()
+                } else {
+                    (0..37 * frame).map(|_| byte()).collect()
+                };
+                // A trailing partial frame too: it is never decoded.
+                let mut data = data;
+                data.extend(std::iter::repeat_n(0x11, frame / 2));
+                let file = raw_wav(tag, channels, 8_000, width, bits, &extra, &data);
+                let what = format!("tag {tag:#x} {bits}-bit x{channels}");
+                // Slices of one byte, of a frame and a half (every cut mid-frame), of a
+                // frame, and the whole chunk at once.
+                for cuts in [vec![1], vec![frame + frame / 2 + 1], vec![frame], vec![usize::MAX / 2]] {
+                    assert_stream_is_whole(&file, 1 << 16, &cuts, &what);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_stream_refuses_what_decode_wav_refuses() {
+        // A NaN in the third frame: the same message, whichever slice holds it.
+        let data: Vec<u8> = [0.5f32, -0.25, f32::NAN, 0.125].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let file = raw_wav(WAVE_FORMAT_IEEE_FLOAT, 1, 8_000, 4, 32, &[], &data);
+        for cut in [1, 3, 4, 16] {
+            assert_stream_is_whole(&file, 64, &[cut], "NaN");
+        }
+        let good = encode_wav_i16(&[0.1; 100], 16_000);
+        // Headers decode_wav refuses: the same messages.
+        let mut long = good.clone();
+        long[40..44].copy_from_slice(&(10 * 3600 * 16_000 * 2u32).to_le_bytes());
+        for bad in [&good[..20], &good[..44], &long[..], &b"\x89PNG\r\n\x1a\n00000000"[..]] {
+            let (w, s) = (decode_wav(bad).unwrap_err(), WavStream::new(bad, bad.len()).unwrap_err());
+            assert_eq!(w.to_string(), s.to_string());
+        }
+        // A header that does not fit in the bytes given is named as such, not as truncation.
+        let e = WavStream::new(&good[..30], good.len()).unwrap_err().to_string();
+        assert!(e.contains("past the first 30 bytes"), "{e}");
+        assert!(WavStream::new(&good, 10).is_err());
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn any_slicing_gives_decode_wav_samples(
+            format in 0usize..9,
+            channels in 1u16..=8,
+            frames in 1usize..200,
+            noise in proptest::collection::vec(proptest::num::u8::ANY, 8 * 8 * 200),
+            cuts in proptest::collection::vec(1usize..97, 1..12),
+            head_bytes in 44usize..200,
+        ) {
+            let (tag, width, bits, extra) = stream_formats().swap_remove(format);
+            let n = frames * (width * channels) as usize;
+            let mut data = noise[..n].to_vec();
+            if tag == WAVE_FORMAT_IEEE_FLOAT {
+                // Clear each sample's top exponent bit: finite values (a NaN or infinity
+                // would end both decodings at the first one, tested above).
+                for sample in data.chunks_exact_mut(width as usize) {
+                    sample[width as usize - 1] &= 0xBF;
+                }
+            }
+            let file = raw_wav(tag, channels, 44_100, width, bits, &extra, &data);
+            // Headers here are 44 to 80 bytes: a shorter head is an error of its own.
+            let header = file.len() - data.len();
+            proptest::prop_assume!(head_bytes >= header);
+            assert_stream_is_whole(&file, head_bytes, &cuts, "proptest");
+        }
     }
 }

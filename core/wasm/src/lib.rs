@@ -15,8 +15,10 @@ mod surfaces;
 mod timeline;
 #[cfg(feature = "full")]
 mod train;
+mod wav;
 
 pub use analysis::{decode_wav, AnalysisResult, Analyzer, BlockAnalyzer, DecodedWav};
+pub use wav::WavStream;
 
 use wasm_bindgen::JsError;
 
