@@ -1,5 +1,6 @@
 // A 10-minute file is analysed without blocking the page: no main-thread task over 50 ms
-// from the drop until the views of the file are drawn.
+// from the drop until the views of the file are drawn. A 3-minute mono file is read by the
+// worker in slices (protocol.ts: STREAM_MIN_S) and gives the pulses of the whole read.
 //
 // A task's length is its main-thread CPU time, read from a Chromium trace (the thread time of
 // each top-level task of the renderer's main thread). On these shared 2-core machines a task's
@@ -11,12 +12,24 @@
 import { loadavg } from 'node:os';
 import { expect, test } from '@playwright/test';
 import { longStereoWav, mainThreadTasks, traced, viewsDrawn } from './long-file-support.ts';
-import { openApp } from './support.ts';
+import { openApp, wavHeader } from './support.ts';
 import { guardThePage, settled } from './drop-helpers.ts';
 
 guardThePage();
 
 const MINUTES = 10;
+/** Past STREAM_MIN_S (2 minutes): the worker keeps the Blob and reads it in slices. */
+const SLICED_MINUTES = 3;
+
+/** The left channel of `longStereoWav`: a mono 16-bit WAV at 16 kHz. */
+function longMonoWav(minutes: number): Buffer {
+  const stereo = longStereoWav(minutes);
+  const frames = (stereo.length - 44) / 4;
+  const out = Buffer.alloc(44 + frames * 2);
+  wavHeader(16_000, frames * 2).copy(out);
+  for (let i = 0; i < frames; i++) out.writeInt16LE(stereo.readInt16LE(44 + 4 * i), 44 + 2 * i);
+  return out;
+}
 
 test('a 10-minute stereo file is analysed with no task over 50 ms on the main thread', async ({ page }) => {
   test.setTimeout(90_000);
@@ -73,4 +86,52 @@ test('a 10-minute stereo file is analysed with no task over 50 ms on the main th
   test.info().annotations.push({ type: 'main thread', description: summary });
   console.log(`10-minute file: ${summary}`);
   expect(longByCpu, `tasks over 50 ms of main-thread CPU after the drop: ${JSON.stringify(longByCpu)}`).toEqual([]);
+});
+
+test('a 3-minute mono file is read by the worker in slices and gives the pulses of the whole read', async ({ page }) => {
+  test.setTimeout(60_000);
+  const wav = longMonoWav(SLICED_MINUTES);
+  await page.route('**/__long/mono.wav', (route) => route.fulfill({ status: 200, contentType: 'audio/wav', body: wav }));
+  await openApp(page);
+  await page.evaluate(async () => {
+    const bytes = await (await fetch('/__long/mono.wav')).arrayBuffer();
+    const dt = new DataTransfer();
+    dt.items.add(new File([bytes], 'three-minutes.wav', { type: 'audio/wav' }));
+    document.body.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  });
+  await settled(page);
+  await expect(page.locator('#app')).toHaveAttribute('data-state', 'done');
+  await expect(page.locator('#result-duration')).toHaveText(`${(SLICED_MINUTES * 60).toFixed(3)} s at 16000 Hz`);
+  const sliced = await page.evaluate(() => {
+    const last = window.__lipsurf!.last!;
+    return { source: last.source, samples: last.samples, pulses: last.analysis.pulses.t_s.length };
+  });
+  // The core's reading, but no samples sent back (a mono file read whole sends them for
+  // playback): the worker read it in slices, and the page decoded the playback audio itself.
+  expect(sliced.source).toBe('wav-reader');
+  expect(sliced.samples).toBeNull();
+  expect(sliced.pulses).toBeGreaterThan(1000);
+  await expect(page.getByRole('button', { name: 'Play' })).toBeEnabled();
+  // The waveform comes from the worker's slices too.
+  await expect.poll(() => page.evaluate(viewsDrawn), { timeout: 20_000 }).toBe(true);
+
+  // The file's analysis with the default settings (the CLI's), from the same bytes as a Blob
+  // (read in slices, as the drop was) and as an ArrayBuffer (never sliced: read whole): the
+  // same pulses, to the last bit.
+  const both = await page.evaluate(async () => {
+    const bytes = await (await fetch('/__long/mono.wav')).arrayBuffer();
+    const hook = window.__lipsurf!;
+    const columns = (a: { duration_s: number; pulses: { t_s: Float64Array; period_s: Float64Array; mean_khz: Float64Array } }) => ({
+      duration_s: a.duration_s,
+      t_s: [...a.pulses.t_s],
+      period_s: [...a.pulses.period_s],
+      mean_khz: [...a.pulses.mean_khz],
+    });
+    const inSlices = columns((await hook.analyzeWav(new Blob([bytes]) as unknown as ArrayBuffer)).analysis);
+    const whole = columns((await hook.analyzeWav(bytes)).analysis);
+    return { inSlices, whole };
+  });
+  expect(both.whole.duration_s).toBe(SLICED_MINUTES * 60);
+  expect(both.whole.t_s.length).toBeGreaterThan(1000);
+  expect(both.inSlices).toEqual(both.whole);
 });

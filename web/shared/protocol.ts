@@ -145,6 +145,21 @@ export interface BlobLike {
   arrayBuffer(): Promise<ArrayBuffer>;
 }
 
+/**
+ * A WAV file holding more than `STREAM_MIN_S` seconds of audio in more than `STREAM_MIN_BYTES`
+ * is read by the worker in slices (it keeps the Blob, a dropped File is on disk, and never holds
+ * the file's bytes or samples whole; each analysis pass and the waveform read the Blob again)
+ * and the page decodes its playback audio itself. Shorter files are read whole, once: one
+ * read and one decode is the quicker way for the clips whose drop-to-ready time counts.
+ */
+export const STREAM_MIN_S = 120;
+export const STREAM_MIN_BYTES = 2 ** 20;
+
+/** Whether a WAV file of `fileBytes` with `frames` samples at `sampleRateHz` is read in slices. */
+export function readsInSlices(fileBytes: number, frames: number, sampleRateHz: number): boolean {
+  return fileBytes > STREAM_MIN_BYTES && sampleRateHz > 0 && frames / sampleRateHz > STREAM_MIN_S;
+}
+
 /** The audio of a request: WAV bytes (read by the core's WAV reader first) and/or decoded mono samples. */
 export interface AudioPayload {
   /** The file's bytes when it looks like a WAV file; a Blob is read in the worker, off the page's thread. */
@@ -223,7 +238,10 @@ export interface Animated {
   analysis: AnalysisColumns | null;
   source: SampleSource;
   wavReaderError: string | null;
-  /** The core's mono samples of the file (load with `returnSamples`, read by the WAV reader only). */
+  /**
+   * The core's mono samples of the file (load with `returnSamples`, read by the WAV reader
+   * only; null for a file read in slices, see `STREAM_MIN_S`).
+   */
   samples: PcmAudio | null;
   /** Time spent reading the WAV file in the worker (0 when it came decoded). */
   readMs: number;

@@ -22,6 +22,7 @@ import {
 } from './lipsurf.ts';
 import { Player, outputContextTime, type PlaybackAnchor } from './player.ts';
 import { canEncodeVideo, encodeVideo } from './video.ts';
+import { readInSlicesByWorker } from './wav-pcm.ts';
 import { listModels, onModelsChanged, type StoredModel } from './model-store.ts';
 
 export interface FlowOptions {
@@ -498,8 +499,13 @@ export function mountFlow(options: FlowOptions): Flow {
             decodeMs = performance.now() - started;
             return a;
           });
-        // A mono WAV plays the core's samples of it; anything else is decoded beside the analysis.
-        const decoded = input.monoWav ? null : decode();
+        // A mono WAV plays the core's samples of it, but for a long one (which the worker reads
+        // in slices and keeps no samples of); that and anything else is decoded beside the analysis.
+        const decoded = !input.monoWav
+          ? decode()
+          : input.wav instanceof Blob
+            ? readInSlicesByWorker(input.wav).then((long) => (long ? decode() : null))
+            : null;
         const requested = performance.now();
         const answer = engine
           .load(
@@ -509,7 +515,7 @@ export function mountFlow(options: FlowOptions): Flow {
           .then((l) => ({ l, roundTripMs: performance.now() - requested }));
         const [a, { l, roundTripMs }] = await Promise.all([decoded, answer]);
         loaded = l;
-        audio = (l.samples && bufferOf(l.samples)) ?? (decoded ? a : await decode());
+        audio = (l.samples && bufferOf(l.samples)) ?? a ?? (await decode());
         transferMs = Math.max(0, roundTripMs - l.readMs - l.analysisMs - l.timelineMs);
       } catch (err) {
         if (messageOf(err) === 'analysis cancelled') {

@@ -17,6 +17,9 @@ export interface PcmWavLayout {
   frames: number;
 }
 
+import { readWavHeader } from '../shared/audio.ts';
+import { readsInSlices } from '../shared/protocol.ts';
+
 const WAVE_FORMAT_PCM = 1;
 const WAVE_FORMAT_IEEE_FLOAT = 3;
 const WAVE_FORMAT_EXTENSIBLE = 0xfffe;
@@ -127,4 +130,24 @@ export async function decodeWavInSlices(file: Blob, layout: PcmWavLayout, sliceF
     deinterleave(layout, bytes).forEach((samples, c) => buffer.copyToChannel(samples, c, first));
   }
   return buffer;
+}
+
+/** Bytes read for a header (as the worker reads them). */
+const HEAD_BYTES = 64 * 1024;
+
+/**
+ * Whether the lipsurf worker reads the WAV file `file` in slices (protocol.ts: readsInSlices),
+ * and so sends back no samples to play: the page then decodes the file itself, beside the
+ * analysis. A file too small to be long is answered without reading anything; for the formats
+ * `pcmWavLayout` does not read (A-law, µ-law, 64-bit float) the length is estimated from the
+ * header's rate and sample size (a wrong guess only changes who decodes the playback audio).
+ */
+export async function readInSlicesByWorker(file: Blob): Promise<boolean> {
+  if (!readsInSlices(file.size, Infinity, 1)) return false;
+  const head = await file.slice(0, HEAD_BYTES).arrayBuffer();
+  const layout = pcmWavLayout(head, file.size);
+  if (layout) return readsInSlices(file.size, layout.frames, layout.sampleRateHz);
+  const header = readWavHeader(head);
+  const frameBytes = header ? header.channels * Math.ceil(header.bitsPerSample / 8) : 0;
+  return header !== null && frameBytes > 0 && readsInSlices(file.size, file.size / frameBytes, header.sampleRateHz);
 }

@@ -5,11 +5,17 @@
 // timelines and exports from what it keeps, so a change of model or settings re-runs only the
 // stages it touches. A failed load leaves the previous file's state untouched.
 //
+// A long WAV file (protocol.ts: STREAM_MIN_S) is kept as its Blob, never as its bytes or
+// samples: every pass over it (the analysis' two, another analysis for other settings, the
+// waveform) reads it again in slices through the core's WAV decoder (WavStream). Requests are
+// handled one at a time, in order: a pass awaits its slices, and a request coming meanwhile
+// (a move to the full module above all) must not run between them.
+//
 // Two builds of the facade: the first-load module (lipsurf_wasm_lite: WAV reading, analysis,
 // the built-in model, timelines, model views), which the page compiles at start-up, and the
 // full one (model files, exports, sprite sheets), fetched the first time a request needs it.
 // The worker then moves to the full module: it frees the first one's handles and rebuilds the
-// loaded file's stages from the samples it keeps, so every handle comes from one instance.
+// loaded file's stages from the samples or the Blob it keeps, so every handle comes from one instance.
 
 import initLite, * as lite from '../pkg/lipsurf_wasm_lite.js';
 import type * as Full from '../pkg/lipsurf_wasm.js';
@@ -29,6 +35,8 @@ import {
   type TimelineColumns,
   type TimelineSettingsPatch,
   type ToWorker,
+  type WaveformPeaks,
+  readsInSlices,
 } from '../shared/protocol.ts';
 import { modelViewColumns } from './model-view-columns.ts';
 
@@ -97,9 +105,21 @@ interface LoadedModel {
   analysisSettings: string;
 }
 
-/** The loaded file: its samples, its analyses (one per analysis settings), and the stages after them. */
+/** A long WAV file, kept as its Blob and read in slices on every pass (see STREAM_MIN_S). */
+interface WavBlob {
+  blob: Blob;
+  /** The file's first bytes, which hold its header: each pass makes its decoder from them. */
+  head: Uint8Array<ArrayBuffer>;
+  sampleRateHz: number;
+  frames: number;
+}
+
+/** A file's audio: its decoded samples, or for a long WAV file the Blob they are read from. */
+type Audio = { kind: 'pcm'; pcm: PcmAudio } | { kind: 'blob'; wav: WavBlob };
+
+/** The loaded file: its audio, its analyses (one per analysis settings), and the stages after them. */
 interface FileState {
-  pcm: PcmAudio;
+  audio: Audio;
   source: SampleSource;
   wavReaderError: string | null;
   /** Analyses by analysis settings; `current` is the one the prediction and animation come from. */
@@ -121,7 +141,7 @@ let modelView: { json: ModelJson; view: ModelView } | null = null;
 
 /**
  * Loads the full module (once) and moves to it: the first module's handles are freed and the
- * loaded file keeps only its samples and settings, so its stages are rebuilt on the full one.
+ * loaded file keeps only its audio and settings, so its stages are rebuilt on the full one.
  */
 function useFull(): Promise<void> {
   if (fullLoaded) return Promise.resolve();
@@ -218,27 +238,56 @@ function timelineColumns(a: Animation): TimelineColumns {
   };
 }
 
-interface Samples {
-  pcm: PcmAudio;
+interface Input {
+  audio: Audio;
   source: SampleSource;
   wavReaderError: string | null;
   readMs: number;
 }
 
+/** Bytes read for a WAV file's header (the chunks writers put before the data fit in it). */
+const HEAD_BYTES = 64 * 1024;
+
 /**
- * The samples: the core's reading of a WAV file when it can (the CLI's samples), else the
- * browser's decoding, which is more lenient (it reads what a truncated file holds).
+ * A long WAV file the core's decoder reads as it is, as a `WavBlob` (its header read); null
+ * for a short file and for one the decoder refuses (the whole read then gives its message).
  */
-async function samplesOf(audio: AudioPayload): Promise<Samples> {
+async function wavBlobOf(blob: Blob): Promise<WavBlob | null> {
+  // Files too small to be long are not even opened (this is the short clips' path).
+  if (!readsInSlices(blob.size, Infinity, 1)) return null;
+  const head = new Uint8Array(await blob.slice(0, HEAD_BYTES).arrayBuffer());
+  let stream;
+  try {
+    stream = new api.WavStream(head, blob.size);
+  } catch (e) {
+    if (isTrap(e)) throw e;
+    return null;
+  }
+  try {
+    const wav = { blob, head, sampleRateHz: stream.sample_rate_hz, frames: stream.frame_count };
+    return readsInSlices(blob.size, wav.frames, wav.sampleRateHz) ? wav : null;
+  } finally {
+    stream.free();
+  }
+}
+
+/**
+ * The audio: the core's reading of a WAV file when it can (the CLI's samples; a long file is
+ * only opened here and read on each pass), else the browser's decoding, which is more lenient
+ * (it reads what a truncated file holds).
+ */
+async function inputOf(audio: AudioPayload): Promise<Input> {
   let wavReaderError = audio.wavReaderError ?? null;
   if (audio.wav && wavReaderError === null) {
     const t0 = performance.now();
+    const long = audio.wav instanceof Blob ? await wavBlobOf(audio.wav) : null;
+    if (long) return { audio: { kind: 'blob', wav: long }, source: 'wav-reader', wavReaderError: null, readMs: performance.now() - t0 };
     const bytes = audio.wav instanceof ArrayBuffer ? audio.wav : await audio.wav.arrayBuffer();
     try {
       const decoded = api.decode_wav(new Uint8Array(bytes));
       try {
         const pcm = { samples: decoded.samples(), sampleRateHz: decoded.sample_rate_hz };
-        return { pcm, source: 'wav-reader', wavReaderError: null, readMs: performance.now() - t0 };
+        return { audio: { kind: 'pcm', pcm }, source: 'wav-reader', wavReaderError: null, readMs: performance.now() - t0 };
       } finally {
         decoded.free();
       }
@@ -248,14 +297,51 @@ async function samplesOf(audio: AudioPayload): Promise<Samples> {
       if (!audio.pcm) throw new NeedsPcm(wavReaderError);
     }
   }
-  if (audio.pcm) return { pcm: audio.pcm, source: 'browser-decoder', wavReaderError, readMs: 0 };
+  if (audio.pcm) return { audio: { kind: 'pcm', pcm: audio.pcm }, source: 'browser-decoder', wavReaderError, readMs: 0 };
   throw new Error(wavReaderError ?? 'the request holds no audio');
+}
+
+/** Bytes of a long file read per slice (the next slice is read while this one is analysed). */
+const SLICE_BYTES = 2 ** 21;
+
+/**
+ * One pass over a long file: its slices read in order, decoded by the core, and handed to
+ * `use` in pieces of at most `BLOCK_SAMPLES` mono samples. The core refusing a sample (a NaN
+ * in a float file) ends the pass as the whole read would have refused the file.
+ */
+async function eachBlock(wav: WavBlob, use: (samples: Float32Array) => void): Promise<void> {
+  const stream = new api.WavStream(wav.head, wav.blob.size);
+  try {
+    const end = stream.data_offset + stream.data_bytes;
+    const read = (at: number) => {
+      const bytes = wav.blob.slice(at, Math.min(end, at + SLICE_BYTES)).arrayBuffer();
+      bytes.catch(() => undefined); // awaited below; not an unhandled rejection if the pass ends first
+      return bytes;
+    };
+    let next = read(stream.data_offset);
+    for (let at = stream.data_offset; at < end; at += SLICE_BYTES) {
+      const bytes = await next;
+      if (at + SLICE_BYTES < end) next = read(at + SLICE_BYTES);
+      let samples: Float32Array;
+      try {
+        samples = stream.decode(new Uint8Array(bytes));
+      } catch (e) {
+        if (isTrap(e)) throw e;
+        throw new NeedsPcm(messageOf(e));
+      }
+      for (let i = 0; i < samples.length; i += BLOCK_SAMPLES) use(samples.subarray(i, i + BLOCK_SAMPLES));
+    }
+    if (stream.frames_done !== wav.frames) throw new Error('the file changed while it was read (it holds fewer samples)');
+  } finally {
+    stream.free();
+  }
 }
 
 /** Samples copied into WASM memory per call when a long input is analysed block by block. */
 const BLOCK_SAMPLES = 1 << 17;
 
-function analyse(id: number, pcm: PcmAudio, settingsJson: string): { result: AnalysisResult; ms: number } {
+/** The analysis of `audio` and its time (for a long file, the reading of its slices included). */
+async function analyse(id: number, audio: Audio, settingsJson: string): Promise<{ result: AnalysisResult; ms: number }> {
   let last = -Infinity;
   const report = (fraction: number) => {
     const now = performance.now();
@@ -265,10 +351,76 @@ function analyse(id: number, pcm: PcmAudio, settingsJson: string): { result: Ana
     }
   };
   const t0 = performance.now();
+  if (audio.kind === 'blob') return { result: await analyseBlob(audio.wav, settingsJson, report), ms: performance.now() - t0 };
+  const pcm = audio.pcm;
   const long = analyseInBlocks(pcm, settingsJson, report);
   if (long) return { result: long, ms: performance.now() - t0 };
   const result = analyzerFor(settingsJson).analyze_with_progress(pcm.samples, pcm.sampleRateHz, report);
   return { result, ms: performance.now() - t0 };
+}
+
+function blockAnalyzer(settingsJson: string, sampleRateHz: number, n: number): Full.BlockAnalyzer {
+  return settingsJson === '' ? new api.BlockAnalyzer(undefined, sampleRateHz, n) : new api.BlockAnalyzer(settingsJson, sampleRateHz, n);
+}
+
+/**
+ * A long file's analysis from its Blob: each of the core's passes reads the file again. An
+ * input the core analyses whole (up to its 20 minutes) needs every sample at once: they are
+ * gathered from the slices into one array (the file's bytes are still never held whole) and
+ * analysed with progress; the array is dropped after.
+ */
+async function analyseBlob(wav: WavBlob, settingsJson: string, report: (fraction: number) => void): Promise<AnalysisResult> {
+  const blocks = blockAnalyzer(settingsJson, wav.sampleRateHz, wav.frames);
+  try {
+    if (blocks.passes === 2) {
+      while (blocks.wants_samples) {
+        await eachBlock(wav, (samples) => {
+          blocks.push(samples);
+          report(blocks.fraction_done);
+        });
+      }
+      return blocks.finish();
+    }
+  } finally {
+    blocks.free();
+  }
+  const samples = new Float32Array(wav.frames);
+  let at = 0;
+  await eachBlock(wav, (piece) => {
+    samples.set(piece, at);
+    at += piece.length;
+  });
+  return analyzerFor(settingsJson).analyze_with_progress(samples, wav.sampleRateHz, report);
+}
+
+/** The waveform envelope of a long file, read in slices (the same values as `waveformPeaks`). */
+async function peaksOfBlob(wav: WavBlob, blockSamples: number): Promise<WaveformPeaks> {
+  const size = Math.max(1, Math.floor(blockSamples));
+  const blocks = Math.ceil(wav.frames / size);
+  const min = new Float32Array(blocks).fill(Infinity);
+  const max = new Float32Array(blocks).fill(-Infinity);
+  let at = 0;
+  await eachBlock(wav, (samples) => {
+    for (let i = 0; i < samples.length; ) {
+      const b = Math.floor((at + i) / size);
+      const end = Math.min(samples.length, (b + 1) * size - at);
+      let lo = min[b]!;
+      let hi = max[b]!;
+      for (; i < end; i++) {
+        const v = samples[i]!;
+        if (v < lo) lo = v;
+        if (v > hi) hi = v;
+      }
+      min[b] = lo;
+      max[b] = hi;
+    }
+    at += samples.length;
+  });
+  for (let b = 0; b < blocks; b++) {
+    if (!Number.isFinite(min[b]!)) min[b] = 0;
+    if (!Number.isFinite(max[b]!)) max[b] = 0;
+  }
+  return { blockS: size / wav.sampleRateHz, min, max };
 }
 
 /**
@@ -280,10 +432,7 @@ function analyseInBlocks(pcm: PcmAudio, settingsJson: string, report: (fraction:
   // Under a minute is always analysed whole (the core's blocks start beyond 20 minutes by
   // default); bad input then gets the whole analysis' own messages.
   if (!(pcm.sampleRateHz > 0) || n <= pcm.sampleRateHz * 60) return null;
-  const blocks =
-    settingsJson === ''
-      ? new api.BlockAnalyzer(undefined, pcm.sampleRateHz, n)
-      : new api.BlockAnalyzer(settingsJson, pcm.sampleRateHz, n);
+  const blocks = blockAnalyzer(settingsJson, pcm.sampleRateHz, n);
   try {
     if (blocks.passes !== 2) return null;
     while (blocks.wants_samples) {
@@ -312,19 +461,19 @@ function currentResult(f: FileState): AnalysisResult {
 }
 
 /** Brings `f` up to date with `m` and `settings`, re-running only the stages that changed. */
-function animate(
+async function animate(
   id: number,
   f: FileState,
   m: LoadedModel,
   settings: TimelineSettingsPatch,
   extra: { analysisMs: number; readMs: number; returnSamples: boolean; fresh: boolean },
-): void {
+): Promise<void> {
   let analysisMs = extra.analysisMs;
   let analysed = extra.fresh;
   // No analysis at all: the worker has just moved to the full module (see useFull).
   if (f.current !== m.analysisSettings || !f.analyses.has(f.current)) {
     if (!f.analyses.has(m.analysisSettings)) {
-      const { result, ms } = analyse(id, f.pcm, m.analysisSettings);
+      const { result, ms } = await analyse(id, f.audio, m.analysisSettings);
       f.analyses.set(m.analysisSettings, result);
       analysisMs = ms;
     }
@@ -349,10 +498,11 @@ function animate(
   const pulseValues = { jaw: p.jaw(), flare: p.flare(), edges: p.edges(), corners: p.corners() };
   const timeline = timelineColumns(animation);
   const timelineMs = performance.now() - t0;
-  // The worker keeps its samples (for other analysis settings); the page gets a copy.
+  // The worker keeps its samples (for other analysis settings); the page gets a copy. A long
+  // file has none here: the page decodes it for playback itself.
   const samples =
-    extra.returnSamples && f.source === 'wav-reader'
-      ? { samples: f.pcm.samples.slice(), sampleRateHz: f.pcm.sampleRateHz }
+    extra.returnSamples && f.source === 'wav-reader' && f.audio.kind === 'pcm'
+      ? { samples: f.audio.pcm.samples.slice(), sampleRateHz: f.audio.pcm.sampleRateHz }
       : null;
   post({
     type: 'animated',
@@ -371,10 +521,10 @@ function animate(
 }
 
 /** The loaded file's stages as they were, after a move to the full module freed them. */
-function restoreStages(id: number, f: FileState): void {
+async function restoreStages(id: number, f: FileState): Promise<void> {
   if (f.animation) return;
   const m = modelFor(f.modelKey);
-  if (!f.analyses.has(m.analysisSettings)) f.analyses.set(m.analysisSettings, analyse(id, f.pcm, m.analysisSettings).result);
+  if (!f.analyses.has(m.analysisSettings)) f.analyses.set(m.analysisSettings, (await analyse(id, f.audio, m.analysisSettings)).result);
   f.current = m.analysisSettings;
   const result = currentResult(f);
   f.prediction = { model: m.model, settings: f.current, value: api.Prediction.predict(result, m.model) };
@@ -382,7 +532,7 @@ function restoreStages(id: number, f: FileState): void {
 }
 
 /** The views' data of a model, and the loaded file's track placed on it. */
-function answerModelView(request: ModelViewRequest): void {
+async function answerModelView(request: ModelViewRequest): Promise<void> {
   if (!modelView || modelView.json !== request.modelJson) {
     const view = new api.ModelView(request.modelJson);
     modelView?.view.free();
@@ -393,7 +543,7 @@ function answerModelView(request: ModelViewRequest): void {
 
   let track = null;
   if (request.trackOfLoaded && file) {
-    restoreStages(request.id, file);
+    await restoreStages(request.id, file);
     const r = currentResult(file);
     const t_s = r.pulses_t_s();
     const period_s = r.pulses_period_s();
@@ -410,11 +560,11 @@ async function handle(message: ToWorker): Promise<void> {
     case 'load': {
       // The model after the samples: a move to the full module while a Blob is read frees the
       // handles taken before the await.
-      const s = await samplesOf(message);
+      const s = await inputOf(message);
       const m = modelFor(message.model);
-      const { result, ms } = analyse(message.id, s.pcm, m.analysisSettings);
+      const { result, ms } = await analyse(message.id, s.audio, m.analysisSettings);
       const next: FileState = {
-        pcm: s.pcm,
+        audio: s.audio,
         source: s.source,
         wavReaderError: s.wavReaderError,
         analyses: new Map([[m.analysisSettings, result]]),
@@ -425,7 +575,7 @@ async function handle(message: ToWorker): Promise<void> {
         settings: message.settings,
       };
       try {
-        animate(message.id, next, m, message.settings, {
+        await animate(message.id, next, m, message.settings, {
           analysisMs: ms,
           readMs: s.readMs,
           returnSamples: message.returnSamples,
@@ -441,7 +591,7 @@ async function handle(message: ToWorker): Promise<void> {
     }
     case 'animate': {
       if (!file) throw new Error('no file is loaded');
-      animate(message.id, file, modelFor(message.model), message.settings, {
+      await animate(message.id, file, modelFor(message.model), message.settings, {
         analysisMs: 0,
         readMs: 0,
         returnSamples: false,
@@ -450,8 +600,8 @@ async function handle(message: ToWorker): Promise<void> {
       break;
     }
     case 'analyze': {
-      const s = await samplesOf(message);
-      const { result, ms } = analyse(message.id, s.pcm, '');
+      const s = await inputOf(message);
+      const { result, ms } = await analyse(message.id, s.audio, '');
       try {
         post({
           type: 'analysed',
@@ -467,15 +617,20 @@ async function handle(message: ToWorker): Promise<void> {
       break;
     }
     case 'model-view':
-      answerModelView(message);
+      await answerModelView(message);
       break;
     case 'peaks': {
       if (!file) throw new Error('no file is loaded');
-      post({ type: 'peaks', id: message.id, peaks: waveformPeaks(file.pcm.samples, file.pcm.sampleRateHz, message.blockSamples) });
+      const audio = file.audio;
+      const peaks =
+        audio.kind === 'pcm'
+          ? waveformPeaks(audio.pcm.samples, audio.pcm.sampleRateHz, message.blockSamples)
+          : await peaksOfBlob(audio.wav, message.blockSamples);
+      post({ type: 'peaks', id: message.id, peaks });
       break;
     }
     case 'export': {
-      if (file) restoreStages(message.id, file);
+      if (file) await restoreStages(message.id, file);
       if (!file?.animation || !file.prediction) throw new Error('no timeline to export');
       const text = file.animation.export(currentResult(file), file.prediction.value, message.format, message.soundFile);
       post({
@@ -488,7 +643,7 @@ async function handle(message: ToWorker): Promise<void> {
       break;
     }
     case 'sprite-sheet': {
-      if (file) restoreStages(message.id, file);
+      if (file) await restoreStages(message.id, file);
       if (!file?.animation) throw new Error('no timeline to draw');
       const sheet = file.animation.sprite_sheet(message.framePx, message.image);
       try {
@@ -504,15 +659,20 @@ async function handle(message: ToWorker): Promise<void> {
   }
 }
 
+/** The request being handled and those before it: each starts when the one before has ended. */
+let queue: Promise<void> = Promise.resolve();
+
 self.onmessage = (event: MessageEvent<ToWorker | InitMessage>) => {
   const message = event.data;
   if (message.type === 'init') {
     startInit(message.module instanceof WebAssembly.Module ? message.module : null);
     return;
   }
-  handle(message).catch((e: unknown) => {
-    const fatal = isTrap(e);
-    const text = fatal ? `internal error in the analysis module (${messageOf(e)})` : messageOf(e);
-    post({ type: 'error', id: message.id, message: text, fatal, needsPcm: e instanceof NeedsPcm });
-  });
+  queue = queue.then(() =>
+    handle(message).catch((e: unknown) => {
+      const fatal = isTrap(e);
+      const text = fatal ? `internal error in the analysis module (${messageOf(e)})` : messageOf(e);
+      post({ type: 'error', id: message.id, message: text, fatal, needsPcm: e instanceof NeedsPcm });
+    }),
+  );
 };
