@@ -10,7 +10,7 @@
 // the two agree.
 
 import { loadavg } from 'node:os';
-import { expect, test } from '@playwright/test';
+import { expect, test, type Page } from '@playwright/test';
 import { longStereoWav, mainThreadTasks, traced, viewsDrawn } from './long-file-support.ts';
 import { openApp, wavHeader } from './support.ts';
 import { guardThePage, settled } from './drop-helpers.ts';
@@ -21,14 +21,38 @@ const MINUTES = 10;
 /** Past STREAM_MIN_S (2 minutes): the worker keeps the Blob and reads it in slices. */
 const SLICED_MINUTES = 3;
 
-/** The left channel of `longStereoWav`: a mono 16-bit WAV at 16 kHz. */
-function longMonoWav(minutes: number): Buffer {
+/** Past the core's 20 minutes analysed whole: two passes over the file. */
+const TWO_PASS_MINUTES = 21;
+
+/** The left channel of `longStereoWav`, every `step`-th sample: a mono 16-bit WAV at 16 kHz / `step`. */
+function longMonoWav(minutes: number, step = 1): Buffer {
   const stereo = longStereoWav(minutes);
-  const frames = (stereo.length - 44) / 4;
+  const frames = Math.floor((stereo.length - 44) / 4 / step);
   const out = Buffer.alloc(44 + frames * 2);
-  wavHeader(16_000, frames * 2).copy(out);
-  for (let i = 0; i < frames; i++) out.writeInt16LE(stereo.readInt16LE(44 + 4 * i), 44 + 2 * i);
+  wavHeader(16_000 / step, frames * 2).copy(out);
+  for (let i = 0; i < frames; i++) out.writeInt16LE(stereo.readInt16LE(44 + 4 * step * i), 44 + 2 * i);
   return out;
+}
+
+/**
+ * In the page: the analysis (default settings) of the WAV file at `url` from its bytes as a
+ * Blob (read by the worker in slices, as a dropped file is) and as an ArrayBuffer (never
+ * sliced: read whole), as plain arrays.
+ */
+async function slicedAndWhole(page: Page, url: string) {
+  return page.evaluate(async (url) => {
+    const bytes = await (await fetch(url)).arrayBuffer();
+    const hook = window.__lipsurf!;
+    const columns = (a: { duration_s: number; pulses: { t_s: Float64Array; period_s: Float64Array; mean_khz: Float64Array } }) => ({
+      duration_s: a.duration_s,
+      t_s: [...a.pulses.t_s],
+      period_s: [...a.pulses.period_s],
+      mean_khz: [...a.pulses.mean_khz],
+    });
+    const inSlices = columns((await hook.analyzeWav(new Blob([bytes]) as unknown as ArrayBuffer)).analysis);
+    const whole = columns((await hook.analyzeWav(bytes)).analysis);
+    return { inSlices, whole };
+  }, url);
 }
 
 test('a 10-minute stereo file is analysed with no task over 50 ms on the main thread', async ({ page }) => {
@@ -114,24 +138,28 @@ test('a 3-minute mono file is read by the worker in slices and gives the pulses 
   await expect(page.getByRole('button', { name: 'Play' })).toBeEnabled();
   // The waveform comes from the worker's slices too.
   await expect.poll(() => page.evaluate(viewsDrawn), { timeout: 20_000 }).toBe(true);
+  // An export needs the full module: the worker moves to it and analyses the Blob again.
+  const download = page.waitForEvent('download');
+  await page.getByLabel('Export format').selectOption('rhubarb-tsv');
+  await page.getByRole('button', { name: 'Export' }).click();
+  expect((await download).suggestedFilename()).toBe('three-minutes.tsv');
+  await expect(page.locator('#export-status')).toHaveText(/^Exported/);
 
-  // The file's analysis with the default settings (the CLI's), from the same bytes as a Blob
-  // (read in slices, as the drop was) and as an ArrayBuffer (never sliced: read whole): the
-  // same pulses, to the last bit.
-  const both = await page.evaluate(async () => {
-    const bytes = await (await fetch('/__long/mono.wav')).arrayBuffer();
-    const hook = window.__lipsurf!;
-    const columns = (a: { duration_s: number; pulses: { t_s: Float64Array; period_s: Float64Array; mean_khz: Float64Array } }) => ({
-      duration_s: a.duration_s,
-      t_s: [...a.pulses.t_s],
-      period_s: [...a.pulses.period_s],
-      mean_khz: [...a.pulses.mean_khz],
-    });
-    const inSlices = columns((await hook.analyzeWav(new Blob([bytes]) as unknown as ArrayBuffer)).analysis);
-    const whole = columns((await hook.analyzeWav(bytes)).analysis);
-    return { inSlices, whole };
-  });
+  // The default settings' analysis (the CLI's) of the bytes read in slices and read whole:
+  // the same pulses, to the last bit.
+  const both = await slicedAndWhole(page, '/__long/mono.wav');
   expect(both.whole.duration_s).toBe(SLICED_MINUTES * 60);
   expect(both.whole.t_s.length).toBeGreaterThan(1000);
+  expect(both.inSlices).toEqual(both.whole);
+});
+
+test('a 21-minute file read in slices twice (two passes of the core) gives the pulses of the whole read', async ({ page }) => {
+  test.setTimeout(60_000);
+  const wav = longMonoWav(TWO_PASS_MINUTES, 2);
+  await page.route('**/__long/two-pass.wav', (route) => route.fulfill({ status: 200, contentType: 'audio/wav', body: wav }));
+  await openApp(page);
+  const both = await slicedAndWhole(page, '/__long/two-pass.wav');
+  expect(both.whole.duration_s).toBe(TWO_PASS_MINUTES * 60);
+  expect(both.whole.t_s.length).toBeGreaterThan(10_000);
   expect(both.inSlices).toEqual(both.whole);
 });
