@@ -306,8 +306,9 @@ const SLICE_BYTES = 2 ** 21;
 
 /**
  * One pass over a long file: its slices read in order, decoded by the core, and handed to
- * `use` in pieces of at most `BLOCK_SAMPLES` mono samples. The core refusing a sample (a NaN
- * in a float file) ends the pass as the whole read would have refused the file.
+ * `use` in pieces of at most `BLOCK_SAMPLES` mono samples (views of one array reused for every
+ * slice: `use` must copy what it keeps). The core refusing a sample (a NaN in a float file)
+ * ends the pass as the whole read would have refused the file.
  */
 async function eachBlock(wav: WavBlob, use: (samples: Float32Array) => void): Promise<void> {
   const stream = new api.WavStream(wav.head, wav.blob.size);
@@ -318,18 +319,19 @@ async function eachBlock(wav: WavBlob, use: (samples: Float32Array) => void): Pr
       bytes.catch(() => undefined); // awaited below; not an unhandled rejection if the pass ends first
       return bytes;
     };
+    const out = new Float32Array(stream.max_samples(SLICE_BYTES));
     let next = read(stream.data_offset);
     for (let at = stream.data_offset; at < end; at += SLICE_BYTES) {
       const bytes = await next;
       if (at + SLICE_BYTES < end) next = read(at + SLICE_BYTES);
-      let samples: Float32Array;
+      let n: number;
       try {
-        samples = stream.decode(new Uint8Array(bytes));
+        n = stream.decode_into(new Uint8Array(bytes), out);
       } catch (e) {
         if (isTrap(e)) throw e;
         throw new NeedsPcm(messageOf(e));
       }
-      for (let i = 0; i < samples.length; i += BLOCK_SAMPLES) use(samples.subarray(i, i + BLOCK_SAMPLES));
+      for (let i = 0; i < n; i += BLOCK_SAMPLES) use(out.subarray(i, Math.min(n, i + BLOCK_SAMPLES)));
     }
     if (stream.frames_done !== wav.frames) throw new Error('the file changed while it was read (it holds fewer samples)');
   } finally {

@@ -68,12 +68,29 @@ impl WavStream {
         self.inner.rewind();
     }
 
-    /// The mono samples of the frames the next `bytes` of the data chunk complete (a slice
-    /// may end inside a frame; its rest comes with the next call).
-    pub fn decode(&mut self, bytes: &[u8]) -> Result<Vec<f32>, JsError> {
+    /// Most samples one call of `decode_into` gives for `n_bytes` bytes (the frames they and a
+    /// partial frame left from the last call complete).
+    pub fn max_samples(&self, n_bytes: usize) -> usize {
+        n_bytes / self.inner.frame_bytes() + 1
+    }
+
+    /// Writes into `out` the mono samples of the frames the next `bytes` of the data chunk
+    /// complete (a slice may end inside a frame; its rest comes with the next call) and
+    /// returns how many. `out` is the caller's, reused from call to call, so a pass over a
+    /// long file makes no array per slice; it must hold `max_samples(bytes.length)`.
+    pub fn decode_into(&mut self, bytes: &[u8], out: &mut [f32]) -> Result<usize, JsError> {
+        if out.len() < self.max_samples(bytes.len()) {
+            return Err(JsError::new(&format!(
+                "the output holds {} samples, {} bytes may give {}",
+                out.len(),
+                bytes.len(),
+                self.max_samples(bytes.len())
+            )));
+        }
         self.out.clear();
         self.inner.push(bytes, &mut self.out).map_err(js_error)?;
-        Ok(self.out.clone())
+        out[..self.out.len()].copy_from_slice(&self.out);
+        Ok(self.out.len())
     }
 }
 
@@ -90,12 +107,16 @@ mod tests {
         assert_eq!((stream.sample_rate_hz(), stream.channels(), stream.frame_count()), (16_000, 1, 1000));
         assert_eq!((stream.data_offset(), stream.data_bytes()), (44.0, 2000.0));
         let mut got = Vec::new();
+        let mut out = vec![0.0; stream.max_samples(333)];
         for slice in bytes[44..].chunks(333) {
-            got.extend(stream.decode(slice).unwrap());
+            let n = stream.decode_into(slice, &mut out).unwrap();
+            got.extend_from_slice(&out[..n]);
         }
         assert_eq!(got, cli);
         assert_eq!(stream.frames_done(), 1000);
         stream.rewind();
-        assert_eq!(stream.decode(&bytes[44..]).unwrap(), cli);
+        let mut all = vec![0.0; stream.max_samples(2000)];
+        assert_eq!(stream.decode_into(&bytes[44..], &mut all).unwrap(), 1000);
+        assert_eq!(&all[..1000], &cli[..]);
     }
 }
