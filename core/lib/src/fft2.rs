@@ -8,64 +8,58 @@
 //! inverse transforms are real: `IFFT(P + i·Q) = p + i·q`.
 //!
 //! Natively the transforms come from rustfft's planner (AVX/SSE kernels). In WASM they are
-//! assembled by [`compact_plan`] from a few of rustfft's scalar building blocks instead: the
-//! planner links a specialised algorithm for every length it could ever be asked for, most
-//! of the module's size, while the analysis only ever asks for lengths 2^a·3^b.
+//! [`crate::stockham`]'s small mixed-radix FFT instead: rustfft's algorithms link every
+//! butterfly they could pick, three times over (`dyn Fft`), most of the module's FFT size,
+//! while the analysis only asks for a few lengths 2^a·3^b.
 
-use rustfft::algorithm::{BluesteinsAlgorithm, MixedRadix, Radix3, Radix4};
 use rustfft::num_complex::Complex;
-use rustfft::{Fft, FftDirection};
-use std::sync::Arc;
+use rustfft::FftDirection;
 
-/// The transform of length `n` used on this target (see the module notes).
-fn plan(n: usize, direction: FftDirection) -> Arc<dyn Fft<f32>> {
+/// The transform of one length and direction used on this target (see the module notes).
+struct Plan {
     #[cfg(not(target_arch = "wasm32"))]
-    {
-        rustfft::FftPlanner::<f32>::new().plan_fft(n, direction)
-    }
+    fft: std::sync::Arc<dyn rustfft::Fft<f32>>,
     #[cfg(target_arch = "wasm32")]
-    {
-        compact_plan(n, direction)
-    }
+    fft: crate::stockham::StockhamFft,
 }
 
-/// A transform of any length `n ≥ 1` from three algorithms only: radix-4 for powers of two,
-/// radix-3 for powers of three, their mixed-radix product for 2^a·3^b, and Bluestein's
-/// algorithm (over a power of two) for every other length.
-pub fn compact_plan(n: usize, direction: FftDirection) -> Arc<dyn Fft<f32>> {
-    let (mut twos, mut threes) = (n.max(1), 1usize);
-    while twos % 3 == 0 {
-        twos /= 3;
-        threes *= 3;
+impl Plan {
+    fn new(n: usize, direction: FftDirection) -> Plan {
+        #[cfg(not(target_arch = "wasm32"))]
+        let fft = rustfft::FftPlanner::<f32>::new().plan_fft(n, direction);
+        #[cfg(target_arch = "wasm32")]
+        let fft = crate::stockham::StockhamFft::new(n, direction);
+        Plan { fft }
     }
-    if twos.is_power_of_two() {
-        let pow2: Arc<dyn Fft<f32>> = Arc::new(Radix4::new(twos, direction));
-        if threes == 1 {
-            return pow2;
-        }
-        let pow3: Arc<dyn Fft<f32>> = Arc::new(Radix3::new(threes, direction));
-        if twos == 1 {
-            return pow3;
-        }
-        return Arc::new(MixedRadix::new(pow3, pow2));
+
+    fn scratch_len(&self) -> usize {
+        #[cfg(not(target_arch = "wasm32"))]
+        return self.fft.get_inplace_scratch_len();
+        #[cfg(target_arch = "wasm32")]
+        return self.fft.scratch_len();
     }
-    let inner = Arc::new(Radix4::new((2 * n - 1).next_power_of_two(), direction));
-    Arc::new(BluesteinsAlgorithm::new(n, inner))
+
+    fn process(&self, buf: &mut [Complex<f32>], scratch: &mut [Complex<f32>]) {
+        #[cfg(not(target_arch = "wasm32"))]
+        self.fft.process_with_scratch(buf, scratch);
+        #[cfg(target_arch = "wasm32")]
+        self.fft.process(buf, scratch);
+    }
 }
 
 /// A pair transform of one length; owns its plans and buffers.
 pub struct RealPairFft {
-    forward: Arc<dyn Fft<f32>>,
-    inverse: Arc<dyn Fft<f32>>,
+    forward: Plan,
+    inverse: Plan,
     buf: Vec<Complex<f32>>,
     scratch: Vec<Complex<f32>>,
 }
 
 impl RealPairFft {
     pub fn new(n: usize) -> Self {
-        let forward = plan(n, FftDirection::Forward);
-        let inverse = plan(n, FftDirection::Inverse);
-        let scratch_len = forward.get_inplace_scratch_len().max(inverse.get_inplace_scratch_len());
+        let forward = Plan::new(n, FftDirection::Forward);
+        let inverse = Plan::new(n, FftDirection::Inverse);
+        let scratch_len = forward.scratch_len().max(inverse.scratch_len());
         RealPairFft {
             forward,
             inverse,
@@ -89,7 +83,7 @@ impl RealPairFft {
 
     /// Transform the input in place.
     pub fn forward(&mut self) {
-        self.forward.process_with_scratch(&mut self.buf, &mut self.scratch);
+        self.forward.process(&mut self.buf, &mut self.scratch);
     }
 
     /// After [`forward`](Self::forward): bin k (0 ≤ k ≤ N/2) of signal a and of signal b.
@@ -116,7 +110,7 @@ impl RealPairFft {
         for k in n / 2 + 1..n {
             self.buf[k] = self.buf[n - k];
         }
-        self.inverse.process_with_scratch(&mut self.buf, &mut self.scratch);
+        self.inverse.process(&mut self.buf, &mut self.scratch);
     }
 
     /// The buffer after [`autocorrelate`](Self::autocorrelate).
@@ -153,31 +147,6 @@ mod tests {
             let (wa, wb) = (naive(&a, n, k), naive(&b, n, k));
             assert!((ga.re as f64 - wa.re).abs() < 1e-4 && (ga.im as f64 - wa.im).abs() < 1e-4, "a bin {k}");
             assert!((gb.re as f64 - wb.re).abs() < 1e-4 && (gb.im as f64 - wb.im).abs() < 1e-4, "b bin {k}");
-        }
-    }
-
-    /// The WASM transforms, checked here natively against the naive DFT for every kind of
-    /// length they are built for (powers of two and three, their products, and others).
-    #[test]
-    fn compact_plans_match_the_naive_dft() {
-        for n in [1usize, 2, 3, 8, 27, 96, 108, 128, 144, 256, 384, 512, 768, 100, 1000] {
-            let x: Vec<f32> = (0..n).map(|i| ((i * 7919 % 613) as f32 / 306.0 - 1.0) * 0.9).collect();
-            let mut buf: Vec<Complex<f32>> = x.iter().map(|&v| Complex::new(v, 0.0)).collect();
-            compact_plan(n, FftDirection::Forward).process(&mut buf);
-            let scale = (n as f64).sqrt();
-            for (k, got) in buf.iter().enumerate() {
-                let want = naive(&x, n, k);
-                let err = ((got.re as f64 - want.re).powi(2) + (got.im as f64 - want.im).powi(2)).sqrt();
-                assert!(err < 2e-6 * scale * scale.max(4.0), "n {n} bin {k}: {got} vs {want}");
-            }
-            let mut back = buf.clone();
-            compact_plan(n, FftDirection::Inverse).process(&mut back);
-            for (i, (b, &v)) in back.iter().zip(&x).enumerate() {
-                assert!(
-                    (b.re / n as f32 - v).abs() < 1e-5 && (b.im / n as f32).abs() < 1e-5,
-                    "n {n} sample {i}"
-                );
-            }
         }
     }
 
