@@ -359,7 +359,7 @@ fn noise_floor_db(level: &[f64]) -> f64 {
 
 /// Sort and join spans that overlap or nearly touch (within one frame).
 fn merge(mut spans: Vec<TimeRange>, hop_s: f64) -> Vec<TimeRange> {
-    spans.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+    crate::order::sort_by_key(&mut spans, |r| r.start_s);
     let mut out: Vec<TimeRange> = Vec::new();
     for r in spans {
         match out.last_mut() {

@@ -63,13 +63,59 @@ pub struct TakeRecord {
 }
 
 /// The adaptation block: settings plus the reference speaker statistics the points are in.
+/// In the document the settings' fields sit beside `reference` (see [`AdaptationBlockDoc`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "AdaptationBlockDoc", into = "AdaptationBlockDoc")]
 pub struct AdaptationBlock {
-    #[serde(flatten)]
     pub settings: AdaptationSettings,
     /// Statistics of the (reference) speaker the points were measured on.
     pub reference: SpeakerStats,
+}
+
+/// [`AdaptationBlock`] as written: one flat object. Spelled out rather than
+/// `#[serde(flatten)]`, which buffers the object through serde's generic `Content` (every
+/// visitor of the settings linked twice, a tenth of the first-load WASM module) and cannot
+/// refuse unknown fields.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AdaptationBlockDoc {
+    mode: AdaptationMode,
+    prior_runs: f64,
+    max_mean_shift_khz: f64,
+    max_variance_shift_khz2: f64,
+    scale_range: [f64; 2],
+    reference: SpeakerStats,
+}
+
+impl From<AdaptationBlockDoc> for AdaptationBlock {
+    fn from(d: AdaptationBlockDoc) -> Self {
+        let AdaptationBlockDoc {
+            mode,
+            prior_runs,
+            max_mean_shift_khz,
+            max_variance_shift_khz2,
+            scale_range,
+            reference,
+        } = d;
+        let settings =
+            AdaptationSettings { mode, prior_runs, max_mean_shift_khz, max_variance_shift_khz2, scale_range };
+        AdaptationBlock { settings, reference }
+    }
+}
+
+impl From<AdaptationBlock> for AdaptationBlockDoc {
+    fn from(b: AdaptationBlock) -> Self {
+        let AdaptationSettings { mode, prior_runs, max_mean_shift_khz, max_variance_shift_khz2, scale_range } =
+            b.settings;
+        AdaptationBlockDoc {
+            mode,
+            prior_runs,
+            max_mean_shift_khz,
+            max_variance_shift_khz2,
+            scale_range,
+            reference: b.reference,
+        }
+    }
 }
 
 /// One training sound's cluster.
@@ -490,7 +536,7 @@ fn validate(doc: &ModelDoc) -> Result<(Vec<(Sound, MouthParams)>, MouthParams)> 
     }
     // Duplicates (exact, or closer than a rounding error of the moments).
     let mut order: Vec<usize> = (0..all.len()).collect();
-    order.sort_by(|&a, &b| all[a].0[0].total_cmp(&all[b].0[0]).then(all[a].0[1].total_cmp(&all[b].0[1])));
+    crate::order::sort_by_keys(&mut order, |&i| all[i].0);
     for w in order.windows(2) {
         let (p, q) = (&all[w[0]], &all[w[1]]);
         if (p.0[0] - q.0[0]).abs() < 1e-9 && (p.0[1] - q.0[1]).abs() < 1e-9 {

@@ -320,7 +320,7 @@ impl PitchTracker {
                 voiced.push(Candidate { f0_hz, log2_f0: f0_hz.log2(), strength });
             }
         }
-        voiced.sort_by(|p, q| q.strength.total_cmp(&p.strength));
+        crate::order::sort_by_key(&mut voiced, |c| -c.strength);
         voiced.truncate(s.max_candidates.saturating_sub(1).max(1));
         out.extend_from_slice(&voiced);
         self.voiced = voiced;

@@ -570,7 +570,7 @@ fn check_points(points: &[SurfacePoint]) -> Result<()> {
 
 /// Merge exact duplicate positions with equal values; refuse duplicates that disagree.
 fn merge_duplicates(mut data: Vec<Vertex>, points: &[SurfacePoint]) -> Result<Vec<Vertex>> {
-    data.sort_by(|a, b| a.position.x.total_cmp(&b.position.x).then(a.position.y.total_cmp(&b.position.y)));
+    crate::order::sort_by_keys(&mut data, |v| [v.position.x, v.position.y]);
     let mut out: Vec<Vertex> = Vec::with_capacity(data.len());
     for v in data {
         match out.last() {
@@ -588,7 +588,7 @@ fn merge_duplicates(mut data: Vec<Vertex>, points: &[SurfacePoint]) -> Result<Ve
         }
     }
     // Keep the caller's order (it decides vertex numbering and the lowest index names a merge).
-    out.sort_by_key(|v| data_index(v.origin));
+    crate::order::sort_by_key(&mut out, |v| data_index(v.origin) as f64);
     Ok(out)
 }
 

@@ -558,7 +558,7 @@ pub fn build_model(takes: &[AnalysedTake], settings: &TrainSettings) -> Result<(
             let closer = pts.iter().filter(|p| gauss[j].d2(**p) <= gauss[i].d2(**p)).count();
             ov.push((*other, closer as f64 / pts.len().max(1) as f64));
         }
-        ov.sort_by(|a, b| b.1.total_cmp(&a.1));
+        crate::order::sort_by_key(&mut ov, |o| -o.1);
         overlaps.push(ov);
     }
     // Drop the ambiguous points (closer to another cluster) unless that leaves too little.
@@ -702,7 +702,7 @@ fn k_medoids(points: &[[f64; 2]], k: usize) -> Vec<[f64; 2]> {
     let step = points.len().div_ceil(MAX_MEDOID_INPUT).max(1);
     let pts: Vec<[f64; 2]> = points.iter().step_by(step).copied().collect();
     let mut uniq = pts.clone();
-    uniq.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    crate::order::sort_by_keys(&mut uniq, |p| [p[0], p[1]]);
     uniq.dedup();
     let k = k.min(uniq.len());
     if k == 0 {

@@ -507,7 +507,7 @@ fn sorted_knots(analysis: &Analysis, pulse_params: &[MouthParams]) -> Vec<Knot> 
         })
         .collect();
     if !knots.windows(2).all(|w| w[0].t_s <= w[1].t_s) {
-        knots.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+        crate::order::sort_by_key(&mut knots, |k| k.t_s);
     }
     knots
 }
@@ -518,7 +518,7 @@ fn speech_spans(analysis: &Analysis, settings: &TimelineSettings) -> Vec<Span> {
     let duration = analysis.duration_s;
     let mut spans: Vec<Span> = Vec::new();
     let mut segments: Vec<_> = analysis.segments.clone();
-    segments.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+    crate::order::sort_by_key(&mut segments, |s| s.start_s);
     if segments.is_empty() {
         for p in &analysis.pulses {
             let (a, b) = (p.t_s, p.t_s + p.period_s);
@@ -795,7 +795,7 @@ fn collect_closures(analysis: &Analysis, settings: &TimelineSettings, end_s: f64
             }
         }
     }
-    out.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+    crate::order::sort_by_key(&mut out, |r| r.start_s);
     Ok(out)
 }
 
