@@ -298,7 +298,11 @@ async function main() {
       '1-hour file in Chromium',
       `${memory.minutes} min mono ${memory.rate_hz} Hz (${mib(memory.file_mib)}) dropped to done in ${memory.drop_to_done_s.toFixed(1)} s; ` +
         `page JS heap ${mib(memory.js_heap_used_mib.before)} → peak ${mib(memory.js_heap_used_mib.peak)}; ` +
-        `all Chromium processes' RSS ${mib(memory.chromium_rss_mib.before)} → peak ${mib(memory.chromium_rss_mib.peak)}`,
+        `all Chromium processes' RSS ${mib(memory.chromium_rss_mib.before)} → peak ${mib(memory.chromium_rss_mib.peak)}` +
+        (memory.worker_wasm_mib
+          ? `; analysis worker: WASM ${mib(memory.worker_wasm_mib.after)}, ArrayBuffers peak ${mib(memory.worker_array_buffers_mib.peak)}, ` +
+            `JS heap peak ${mib(memory.worker_js_heap_used_mib.peak)}`
+          : ''),
     ]);
   }
   const width = Math.max(...rows.map(([k]) => k.length));
