@@ -180,7 +180,8 @@ export type LoadRequest = {
   settings: TimelineSettingsPatch;
   /**
    * Send back the core's mono samples of a WAV file it read (a mono file's samples are its
-   * playback audio: the page then needs no second decoding).
+   * playback audio: the page then needs no second decoding). Not for a file read in slices
+   * (`STREAM_MIN_S`): the worker holds no samples of it, and the page decodes it itself.
    */
   returnSamples: boolean;
 } & AudioPayload;

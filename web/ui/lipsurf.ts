@@ -61,7 +61,10 @@ export interface AnimateOptions {
 
 export interface LoadOptions extends AnimateOptions {
   onProgress?: (fraction: number) => void;
-  /** Send back the core's mono samples of a WAV file (`Loaded.samples`): a mono file's playback audio. */
+  /**
+   * Send back the core's mono samples of a WAV file (`Loaded.samples`): a mono file's playback
+   * audio. A long file (over `STREAM_MIN_S`) is read by the worker in slices and never comes back.
+   */
   returnSamples?: boolean;
 }
 
