@@ -365,6 +365,9 @@ function blockAnalyzer(settingsJson: string, sampleRateHz: number, n: number): F
   return settingsJson === '' ? new api.BlockAnalyzer(undefined, sampleRateHz, n) : new api.BlockAnalyzer(settingsJson, sampleRateHz, n);
 }
 
+/** The share of the progress bar given to gathering a file's samples before its whole analysis. */
+const GATHER_SHARE = 0.1;
+
 /**
  * A long file's analysis from its Blob: each of the core's passes reads the file again. An
  * input the core analyses whole (up to its 20 minutes) needs every sample at once: they are
@@ -391,8 +394,11 @@ async function analyseBlob(wav: WavBlob, settingsJson: string, report: (fraction
   await eachBlock(wav, (piece) => {
     samples.set(piece, at);
     at += piece.length;
+    report((GATHER_SHARE * at) / wav.frames);
   });
-  return analyzerFor(settingsJson).analyze_with_progress(samples, wav.sampleRateHz, report);
+  return analyzerFor(settingsJson).analyze_with_progress(samples, wav.sampleRateHz, (fraction) =>
+    report(GATHER_SHARE + (1 - GATHER_SHARE) * fraction),
+  );
 }
 
 /** The waveform envelope of a long file, read in slices (the same values as `waveformPeaks`). */
