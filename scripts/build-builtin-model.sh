@@ -52,3 +52,6 @@ mkdir -p core/lib/assets
   --method "scripts/build-builtin-model.sh: steady parts of sustained and word takes of ${#TRAIN_VOICES[@]} espeak-ng voices, each normalised by its own moment statistics, pooled" \
   --note "held out for evaluation: ${HELD_OUT[*]} and the real speech in tests/fixtures/real" \
   "${takes[@]}"
+
+# The first-load WASM module reads the same model from its packed form (core/lib/src/model/packed.rs).
+LIPSURF_REGENERATE=1 cargo test -q -p lipsurf-core --lib model::packed

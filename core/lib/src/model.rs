@@ -19,6 +19,7 @@
 //! ```
 
 mod adapt;
+pub mod packed;
 mod sound;
 
 pub use adapt::{Adaptation, AdaptationMode, AdaptationSettings, RunningStats, SpeakerStats, MIN_RUN_PULSES};
@@ -175,6 +176,12 @@ impl Model {
     /// per-speaker normalisation, with speaker adaptation on.
     pub fn builtin() -> Result<Model> {
         Model::from_json(BUILTIN_MODEL_JSON).map_err(|e| Error::Model(format!("built-in model: {e}")))
+    }
+
+    /// The same built-in model read from its packed form ([`packed`]), without serde: what
+    /// the browser's first-load module uses.
+    pub fn builtin_packed() -> Result<Model> {
+        Model::from_doc(packed::unpack(packed::BUILTIN_MODEL_PACKED)?)
     }
 
     /// Parse and validate a model document.

@@ -10,18 +10,16 @@
 //! A model decides how the voice is analysed (its analysis settings) as well as how the
 //! moments map to mouth values, so a page analyses with the settings of the model it uses.
 
-use lipsurf_core::model::{Model as CoreModel, ModelDoc, BUILTIN_MODEL_JSON};
-use lipsurf_core::{Error, Result};
+use lipsurf_core::model::Model as CoreModel;
+use lipsurf_core::Result;
 use wasm_bindgen::prelude::*;
 
 use crate::js_error;
 
-/// The built-in model, read with the facade's own JSON reader (the same document and
-/// validation as the core's `Model::builtin`, without linking serde_json's reader).
+/// The built-in model, read from its packed form (the same document and validation as the
+/// core's `Model::builtin`, without linking a serde reader of model documents).
 pub(crate) fn builtin_model() -> Result<CoreModel> {
-    let doc: ModelDoc = crate::json::from_str(BUILTIN_MODEL_JSON)
-        .map_err(|e| Error::Model(format!("built-in model: {e}")))?;
-    CoreModel::from_doc(doc)
+    CoreModel::builtin_packed()
 }
 
 /// A validated lipsurf model.
