@@ -21,7 +21,6 @@ import {
   type TimelineSettingsPatch,
 } from './lipsurf.ts';
 import { Player, outputContextTime, type PlaybackAnchor } from './player.ts';
-import { canEncodeVideo, encodeVideo } from './video.ts';
 import { readInSlicesByWorker } from './wav-pcm.ts';
 import { listModels, onModelsChanged, type StoredModel } from './model-store.ts';
 
@@ -441,6 +440,8 @@ export function mountFlow(options: FlowOptions): Flow {
       };
       // WebCodecs where the browser has VP8/VP9 and Opus encoders (faster than real time, exact
       // length); else MediaRecorder, which records in real time.
+      // The encoder and the WebM muxer are fetched on the first video export (not first load).
+      const { canEncodeVideo, encodeVideo } = await import('./video.ts');
       if (await canEncodeVideo(size, current.timeline.fps, current.audio.numberOfChannels)) {
         const blob = await encodeVideo(current.audio, current.timeline, size, progress);
         videoEncoder = 'webcodecs';
