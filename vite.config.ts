@@ -5,6 +5,7 @@
 // stands as a <meta> in index.html (for any other static host); the build fails if the two
 // drift apart. Only the page's own origin is allowed, plus 'wasm-unsafe-eval' to compile WASM.
 
+import { minifySync } from 'rolldown/utils';
 import { defineConfig, type Plugin } from 'vite';
 
 const CSP_DIRECTIVES = [
@@ -46,10 +47,31 @@ function cspMetaMatches(): Plugin {
   };
 }
 
+/**
+ * Minifies the first-load module's wasm-bindgen glue, which the page and the analysis worker
+ * import by URL (web/shared/lite-glue.ts) and Vite therefore emits as an asset, as it is.
+ * The page's build holds the worker's assets too, so it runs there only.
+ */
+function minifyLiteGlue(): Plugin {
+  return {
+    name: 'lipsurf-minify-lite-glue',
+    apply: 'build',
+    generateBundle(_options, bundle) {
+      for (const file of Object.values(bundle)) {
+        if (file.type !== 'asset' || !/\/?lipsurf_wasm_lite-[\w-]+\.js$/.test(file.fileName)) continue;
+        const source = typeof file.source === 'string' ? file.source : new TextDecoder().decode(file.source);
+        const out = minifySync(file.fileName, source, { compress: true, mangle: true });
+        if (out.errors.length > 0) throw new Error(`minifying ${file.fileName}: ${out.errors[0]!.message}`);
+        file.source = out.code;
+      }
+    },
+  };
+}
+
 export default defineConfig({
   root: '.',
   publicDir: false,
-  plugins: [cspMetaMatches()],
+  plugins: [cspMetaMatches(), minifyLiteGlue()],
   server: {
     host: '127.0.0.1',
     port: 5173,

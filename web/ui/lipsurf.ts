@@ -11,7 +11,8 @@
 // so `animate()` with another model or other settings re-runs only what changed.
 
 // The first-load build of the facade (the worker loads the full one when it first needs it).
-import init, { MouthRenderer } from '../pkg/lipsurf_wasm_lite.js';
+import type { MouthRenderer } from '../pkg/lipsurf_wasm_lite.js';
+import { importLiteGlue, type LiteGlue } from '../shared/lite-glue.ts';
 import { mixToMono } from '../shared/audio.ts';
 import {
   assertNever,
@@ -359,11 +360,14 @@ export function compiledModule(): Promise<WebAssembly.Module> {
   return compiled;
 }
 
-let wasmReady: Promise<unknown> | null = null;
+let wasmReady: Promise<LiteGlue> | null = null;
 
 /** Instantiates the renderer's WASM module in this realm (once per page; later calls share it). */
-export function loadRenderer(): Promise<unknown> {
-  wasmReady ??= compiledModule().then((module) => init({ module_or_path: module }));
+export function loadRenderer(): Promise<LiteGlue> {
+  wasmReady ??= Promise.all([importLiteGlue(), compiledModule()]).then(async ([glue, module]) => {
+    await glue.default({ module_or_path: module });
+    return glue;
+  });
   return wasmReady;
 }
 
@@ -384,10 +388,10 @@ export class MouthCanvas {
 
   /** Loads the renderer (once per page) and sizes `canvas` to `sizePx` × `sizePx` pixels. */
   static async create(canvas: HTMLCanvasElement | OffscreenCanvas, sizePx = 256): Promise<MouthCanvas> {
-    await loadRenderer();
+    const glue = await loadRenderer();
     canvas.width = sizePx;
     canvas.height = sizePx;
-    return new MouthCanvas(canvas, new MouthRenderer(sizePx));
+    return new MouthCanvas(canvas, new glue.MouthRenderer(sizePx));
   }
 
   /** Draws one pose: the renderer writes into one ImageData kept for the canvas, then it is blitted (no allocation). */

@@ -17,9 +17,9 @@
 // The worker then moves to the full module: it frees the first one's handles and rebuilds the
 // loaded file's stages from the samples or the Blob it keeps, so every handle comes from one instance.
 
-import initLite, * as lite from '../pkg/lipsurf_wasm_lite.js';
 import type * as Full from '../pkg/lipsurf_wasm.js';
 import type { AnalysisResult, Analyzer, Animation, Model, ModelView, Prediction } from '../pkg/lipsurf_wasm.js';
+import { importLiteGlue } from '../shared/lite-glue.ts';
 import {
   assertNever,
   transferablesOf,
@@ -64,9 +64,10 @@ class NeedsPcm extends Error {}
 /**
  * The facade in use. The first-load module offers a subset of the full one's exports (the
  * same classes and functions, built from the same sources); the members it lacks are only
- * called after `useFull()`, which swaps this for the full module.
+ * called after `useFull()`, which swaps this for the full module. Set once the first-load
+ * module is instantiated (`ready`); requests only run after that.
  */
-let api = lite as unknown as typeof Full;
+let api = undefined as unknown as typeof Full;
 let fullLoaded = false;
 let fullLoading: Promise<void> | null = null;
 
@@ -82,9 +83,13 @@ let startInit: (module: WebAssembly.Module | null) => void = () => undefined;
 const ready = new Promise<WebAssembly.Module | null>((resolve) => {
   startInit = resolve;
 })
-  .then((module) => initLite({ module_or_path: module ?? new URL('../pkg/lipsurf_wasm_lite_bg.wasm', import.meta.url) }))
-  .then((instance) => {
+  .then(async (module) => {
+    const lite = await importLiteGlue();
+    const instance = await lite.default({
+      module_or_path: module ?? new URL('../pkg/lipsurf_wasm_lite_bg.wasm', import.meta.url),
+    });
     wasmMemories.push(instance.memory);
+    api = lite as unknown as typeof Full;
   });
 ready.then(
   () => post({ type: 'ready' }),
