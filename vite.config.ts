@@ -65,6 +65,15 @@ function minifyLiteGlue(): Plugin {
         file.source = out.code;
       }
     },
+    // The Animate page fetches it at once, beside its WASM, rather than when its script runs.
+    transformIndexHtml: {
+      order: 'post',
+      handler(html, ctx) {
+        const glue = Object.keys(ctx.bundle ?? {}).find((name) => /lipsurf_wasm_lite-[\w-]+\.js$/.test(name));
+        if (!glue || !ctx.path.endsWith('/index.html')) return html;
+        return html.replace('</head>', `  <link rel="modulepreload" crossorigin href="/${glue}">\n  </head>`);
+      },
+    },
   };
 }
 
