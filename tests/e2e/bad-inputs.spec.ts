@@ -294,8 +294,8 @@ test('rates and signals: a sensible animation or a clear message', async ({ page
     { name: 'vowel-192khz.wav', bytes: wav16(vowel(192_000), 192_000), expect: 'animation' },
     { name: 'silence.wav', bytes: wav16(new Float32Array(3 * RATE)), expect: /no voiced speech/ },
     { name: 'white-noise.wav', bytes: wav16(noise(2 * RATE)), expect: /no voiced speech|^$/ },
-    // The pitch tracker takes a subharmonic of the tone for a voice (as the native matrix shows).
-    { name: 'sine-1khz.wav', bytes: wav16(sine), expect: 'animation' },
+    // A steady tone is not a voice (core/lib/src/pitch.rs, TONE_PEAK_FRACTION): no pulses.
+    { name: 'sine-1khz.wav', bytes: wav16(sine), expect: /no voiced speech/ },
     { name: 'chords.wav', bytes: wav16(chords(44_100), 44_100), expect: 'animation' },
     { name: 'clipped.wav', bytes: wav16(x.map((v) => Math.max(-1, Math.min(1, 10 * v)))), expect: 'animation' },
     { name: 'dc-offset.wav', bytes: wav16(x.map((v) => 0.6 * v + 0.35)), expect: 'animation' },

@@ -463,7 +463,9 @@ fn bad_input_matrix() {
         .map(|i| 0.5 * (2.0 * std::f32::consts::PI * 1000.0 * i as f32 / rate as f32).sin())
         .collect();
     let o = analyze("sine-1khz.wav", &wav_file(PCM, 1, rate, 2, &[], &i16_bytes(&sine)));
-    frames(&o, "sine");
+    // A steady tone is not a voice (pitch::TONE_PEAK_FRACTION): no pulses, the mouth shut.
+    assert_eq!(pulses(&o, "sine"), 0);
+    assert!(frames(&o, "sine").iter().all(|f| *f == [0.0; 4]), "a tone must keep the mouth shut");
     record("2 s of a 1 kHz sine", &o);
 
     let o = analyze("chords.wav", &wav_file(PCM, 1, 44_100, 2, &[], &i16_bytes(&chords(44_100))));

@@ -186,7 +186,15 @@ impl Analyzer {
                     f0_hz: p.f0_hz,
                     centroid_khz: s.centroid_khz,
                     high_band_ratio: s.high_band_ratio,
-                    kind: if p.f0_hz > 0.0 { SegmentKind::Voiced } else { SegmentKind::Unvoiced },
+                    // A steady tone is not speech: silence, whatever its level (kept by
+                    // `finish_frames`).
+                    kind: if p.tone {
+                        SegmentKind::Silence
+                    } else if p.f0_hz > 0.0 {
+                        SegmentKind::Voiced
+                    } else {
+                        SegmentKind::Unvoiced
+                    },
                 });
             }
         }
@@ -248,7 +256,9 @@ pub(crate) fn finish_frames(frames: &mut [AcousticFrame], reference_peak: f32) {
     let kinds = classify_frames(&voiced, &relative, threshold);
     for ((f, r), kind) in frames.iter_mut().zip(relative).zip(kinds) {
         f.level_db = if r.is_finite() { r.max(-200.0) } else { -200.0 };
-        f.kind = kind;
+        if f.kind != SegmentKind::Silence {
+            f.kind = kind;
+        }
     }
 }
 

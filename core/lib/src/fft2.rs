@@ -101,12 +101,19 @@ impl RealPairFft {
     /// transforms of the power spectra |A|² (real part) and |B|² (imaginary part) — that is,
     /// the circular autocorrelations of a and b, times N.
     pub fn autocorrelate(&mut self) {
+        self.autocorrelate_inspecting(|_| ());
+    }
+
+    /// [`autocorrelate`](Self::autocorrelate), showing `inspect` the power spectra on the
+    /// way: bins 0 ≤ k ≤ N/2, |A|² in the real parts and |B|² in the imaginary ones.
+    pub fn autocorrelate_inspecting(&mut self, inspect: impl FnOnce(&[Complex<f32>])) {
         let n = self.buf.len();
         for k in 0..=n / 2 {
             let (a, b) = self.split(k);
             // Writing bin k (≤ N/2) never clobbers a bin a later split still reads (k' and N−k' ≥ N/2).
             self.buf[k] = Complex::new(a.norm_sqr(), b.norm_sqr());
         }
+        inspect(&self.buf[..=n / 2]);
         for k in n / 2 + 1..n {
             self.buf[k] = self.buf[n - k];
         }

@@ -52,7 +52,32 @@ pub struct PitchFrame {
     pub f0_hz: f64,
     /// Normalised autocorrelation of the strongest voiced candidate (0 if none).
     pub periodicity: f64,
+    /// Share of the frame's energy in its strongest spectral peak (0 when not examined):
+    /// near 1 for a pure tone, which is never taken for a voice (see [`TONE_PEAK_FRACTION`]).
+    pub peak_fraction: f64,
+    /// Part of a steady tone (see [`TONE_PEAK_FRACTION`]): not speech, whatever its level.
+    pub tone: bool,
 }
+
+/// A run of at least [`TONE_MIN_FRAMES`] frames each with at least this share of its
+/// energy in one spectral peak (±[`TONE_PEAK_BINS`] bins, the window's main lobe) is a
+/// steady tone — a test signal, a hum, a whistle — not a voice: its frames get no voiced
+/// candidates. A voice spreads its energy over several harmonics; only single frames (a
+/// voice bar in a stop closure, a murmur) come near one peak: at most 0.990 over the 426
+/// voice fixtures and never two such frames in a row (`tests/pitch_tones.rs`), while a
+/// sine holds 0.999 for as long as it sounds.
+pub const TONE_PEAK_FRACTION: f64 = 0.99;
+
+/// Shortest run of one-peak frames taken for a tone: 0.2 s at the 10 ms hop.
+pub const TONE_MIN_FRAMES: usize = 20;
+
+/// Frames on each side of a tone's run silenced with it: half the 50 ms window, in hops.
+const TONE_EDGE_FRAMES: usize = 3;
+
+/// Half-width of a spectral peak in FFT bins, ±52 Hz at the pitch tracker's 5 kHz and
+/// 384-point transform: the Hann window's main lobe (±40 Hz for 50 ms), narrower than the
+/// spacing of two harmonics of the lowest voice (60 Hz).
+const TONE_PEAK_BINS: usize = 4;
 
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
@@ -185,6 +210,7 @@ impl PitchTracker {
         let mut candidates = Candidates { all: Vec::with_capacity(4 * n_frames), start: vec![0] };
         candidates.start.reserve(n_frames);
         let mut periodicity = Vec::with_capacity(n_frames);
+        let mut peak_fractions = Vec::with_capacity(n_frames);
         let mut i = 0;
         while i < n_frames {
             if i % 512 == 0 && !progress(i) {
@@ -194,6 +220,7 @@ impl PitchTracker {
                 Some(self.prepare(x, i, global_peak, 0)),
                 (i + 1 < n_frames).then(|| self.prepare(x, i + 1, global_peak, 1)),
             ];
+            let mut fractions = [0.0; 2];
             if pair.iter().flatten().any(|p| p.needs_ac) {
                 let [fa, fb] = &self.frames;
                 let (na, nb) = (pair[0].is_some_and(|p| p.needs_ac), pair[1].is_some_and(|p| p.needs_ac));
@@ -204,12 +231,13 @@ impl PitchTracker {
                 }
                 rest.fill(Complex::new(0.0, 0.0));
                 self.fft.forward();
-                self.fft.autocorrelate();
+                self.fft.autocorrelate_inspecting(|power| fractions = peak_shares(power));
             }
             for (slot, prep) in pair.iter().enumerate() {
                 let Some(prep) = prep else { continue };
                 let unvoiced = Candidate { f0_hz: 0.0, log2_f0: 0.0, strength: prep.unvoiced_strength };
                 candidates.all.push(unvoiced);
+                peak_fractions.push(if prep.needs_ac { fractions[slot] } else { 0.0 });
                 if prep.needs_ac {
                     for (v, z) in self.ac.iter_mut().zip(self.fft.output()) {
                         *v = if slot == 0 { z.re } else { z.im };
@@ -222,12 +250,18 @@ impl PitchTracker {
             }
             i += 2;
         }
+        let tones = silence_tones(&mut candidates, &mut periodicity, &peak_fractions);
         let path = self.viterbi(&candidates);
         Ok(path
             .iter()
             .enumerate()
-            .zip(&periodicity)
-            .map(|((i, &k), &p)| PitchFrame { f0_hz: candidates.frame(i)[k].f0_hz, periodicity: p })
+            .zip(periodicity.iter().zip(&peak_fractions).zip(&tones))
+            .map(|((i, &k), ((&p, &q), &tone))| PitchFrame {
+                f0_hz: candidates.frame(i)[k].f0_hz,
+                periodicity: p,
+                peak_fraction: q,
+                tone,
+            })
             .collect())
     }
 
@@ -396,6 +430,54 @@ impl PitchTracker {
         }
         path
     }
+}
+
+/// Each frame's share of energy within ±[`TONE_PEAK_BINS`] of its strongest bin, from the
+/// power spectra of a frame pair (|A|² real, |B|² imaginary, bins 0..=N/2).
+fn peak_shares(power: &[Complex<f32>]) -> [f64; 2] {
+    let part = |z: &Complex<f32>, slot: usize| if slot == 0 { z.re as f64 } else { z.im as f64 };
+    std::array::from_fn(|slot| {
+        let (mut total, mut peak, mut at) = (0.0f64, 0.0f64, 0usize);
+        for (k, z) in power.iter().enumerate() {
+            let p = part(z, slot);
+            total += p;
+            if p > peak {
+                (peak, at) = (p, k);
+            }
+        }
+        if total <= 0.0 {
+            return 0.0;
+        }
+        let lobe = &power[at.saturating_sub(TONE_PEAK_BINS)..(at + TONE_PEAK_BINS + 1).min(power.len())];
+        lobe.iter().map(|z| part(z, slot)).sum::<f64>() / total
+    })
+}
+
+/// Takes the voiced candidates (and the periodicity) from every frame of a steady tone
+/// (see [`TONE_PEAK_FRACTION`]), leaving the path only the unvoiced one there; returns
+/// which frames those are.
+fn silence_tones(candidates: &mut Candidates, periodicity: &mut [f64], peak_fractions: &[f64]) -> Vec<bool> {
+    let mut tones = vec![false; peak_fractions.len()];
+    let mut i = 0;
+    while i < peak_fractions.len() {
+        let run = peak_fractions[i..].iter().take_while(|&&q| q >= TONE_PEAK_FRACTION).count();
+        if run >= TONE_MIN_FRAMES {
+            // With the frames whose windows reach into the tone from either side (their
+            // spectra are the tone's, cut off).
+            let (lo, hi) =
+                (i.saturating_sub(TONE_EDGE_FRAMES), (i + run + TONE_EDGE_FRAMES).min(peak_fractions.len()));
+            for frame in lo..hi {
+                // The frame's first candidate is the unvoiced one.
+                for c in &mut candidates.all[candidates.start[frame] + 1..candidates.start[frame + 1]] {
+                    c.strength = -1e30;
+                }
+                periodicity[frame] = 0.0;
+                tones[frame] = true;
+            }
+        }
+        i += run.max(1);
+    }
+    tones
 }
 
 /// The smallest even length ≥ `n` of the form 2^a·3^b (both cheap for the FFT).
