@@ -583,7 +583,7 @@ fn place_spans(spans: Vec<Span>, knots: &[Knot], settings: &TimelineSettings) ->
                 .zip(filtered)
                 .map(|(k, pose)| Knot { t_s: k.t_s, pose, guide: k.guide })
                 .collect();
-            let track = Track { knots: &span_knots, span: &span, settings };
+            let track = Track::new(&span_knots, &span, settings);
             let box_poses: Vec<Pose> =
                 (first..=last).map(|k| track.frame_average(k as f64 / fps, fps)).collect();
             let guided = settings.hold_s > 0.0 || settings.median_hold_s > 0.0;
@@ -620,9 +620,24 @@ struct Track<'a> {
     knots: &'a [Knot],
     span: &'a Span,
     settings: &'a TimelineSettings,
+    /// Per unvoiced segment of the span (in order of start), the latest end up to it, so
+    /// a frame finds the few segments it overlaps by two binary searches.
+    unvoiced_reach_s: Vec<f64>,
 }
 
-impl Track<'_> {
+impl<'a> Track<'a> {
+    fn new(knots: &'a [Knot], span: &'a Span, settings: &'a TimelineSettings) -> Self {
+        let unvoiced_reach_s = span
+            .unvoiced
+            .iter()
+            .scan(f64::NEG_INFINITY, |reach, u| {
+                *reach = reach.max(u.1);
+                Some(*reach)
+            })
+            .collect();
+        Track { knots, span, settings, unvoiced_reach_s }
+    }
+
     /// Average of the track over the frame interval around `t_s`, clipped to the span,
     /// by the midpoint rule with sample points at most 4 ms apart.
     fn frame_average(&self, t_s: f64, fps: f64) -> Pose {
@@ -632,9 +647,14 @@ impl Track<'_> {
         let m = (((hi - lo) / 0.004).ceil() as usize).clamp(1, 64);
         let step = (hi - lo) / m as f64;
         let mut cursor = self.knots.partition_point(|k| k.t_s <= lo).saturating_sub(1);
+        // The unvoiced segments that can reach into (lo, hi): none ending by lo, none
+        // starting at hi or later.
+        let from = self.unvoiced_reach_s.partition_point(|&e| e <= lo);
+        let to = self.span.unvoiced.partition_point(|u| u.0 < hi).max(from);
+        let unvoiced = &self.span.unvoiced[from..to];
         let mut acc = [0f32; 4];
         for j in 0..m {
-            let v = self.at(lo + (j as f64 + 0.5) * step, &mut cursor);
+            let v = self.at(lo + (j as f64 + 0.5) * step, &mut cursor, unvoiced);
             for p in 0..4 {
                 acc[p] += v[p];
             }
@@ -643,8 +663,9 @@ impl Track<'_> {
     }
 
     /// The pose at `t_s`; `cursor` is a knot index at or before `t_s`, advanced as
-    /// time moves forward so a frame's samples cost O(1) each.
-    fn at(&self, t_s: f64, cursor: &mut usize) -> Pose {
+    /// time moves forward so a frame's samples cost O(1) each; `unvoiced` holds at least
+    /// the span's unvoiced segments around `t_s`.
+    fn at(&self, t_s: f64, cursor: &mut usize, unvoiced_segments: &[(f64, f64)]) -> Pose {
         let s = self.settings;
         let unvoiced = s.unvoiced.to_array();
         let Some(first) = self.knots.first() else { return unvoiced };
@@ -665,7 +686,7 @@ impl Track<'_> {
                 }
             }
         };
-        let w = self.unvoiced_weight(t_s);
+        let w = self.unvoiced_weight(t_s, unvoiced_segments);
         if w > 0.0 {
             lerp(voiced, unvoiced, w)
         } else {
@@ -675,10 +696,10 @@ impl Track<'_> {
 
     /// How far unvoiced speech pulls the mouth towards the unvoiced pose at `t_s`: a
     /// trapezoid over each unvoiced segment, eased, scaled by the strength.
-    fn unvoiced_weight(&self, t_s: f64) -> f32 {
+    fn unvoiced_weight(&self, t_s: f64, unvoiced_segments: &[(f64, f64)]) -> f32 {
         let s = self.settings;
         let mut w: f64 = 0.0;
-        for &(a, b) in &self.span.unvoiced {
+        for &(a, b) in unvoiced_segments {
             if t_s <= a || t_s >= b {
                 continue;
             }

@@ -28,24 +28,27 @@ pub(crate) fn median_filter(values: &[[f32; 4]], window: usize) -> Vec<[f32; 4]>
         return values.to_vec();
     }
     let mut out = values.to_vec();
-    let mut column = vec![0f32; n];
-    let mut scratch = [0f32; 31];
-    // One parameter at a time over a contiguous column, so the interior loop (full
-    // window) is a plain sliding network the compiler can vectorise.
-    for p in 0..4 {
-        for (c, v) in column.iter_mut().zip(values) {
-            *c = v[p];
+    // The default window of five, away from the ends: all four parameters at once through
+    // one sorting network on lanes, which the compiler turns into vector min/max.
+    let lanes = radius == 2 && n >= 5;
+    if lanes {
+        for (o, w) in out[2..n - 2].iter_mut().zip(values.windows(5)) {
+            *o = median5_lanes([w[0], w[1], w[2], w[3], w[4]]);
         }
-        for (i, o) in out.iter_mut().enumerate() {
-            let r = radius.min(i).min(n - 1 - i);
-            let w = &column[i - r..=i + r];
-            o[p] = match r {
-                0 => w[0],
-                1 => median3(w[0], w[1], w[2]),
-                2 => median5([w[0], w[1], w[2], w[3], w[4]]),
+    }
+    let mut scratch = [0f32; 31];
+    for i in (0..n).filter(|&i| !lanes || i < 2 || i >= n - 2) {
+        let r = radius.min(i).min(n - 1 - i);
+        for p in 0..4 {
+            let w = |k: usize| values[i - r + k][p];
+            out[i][p] = match r {
+                0 => w(0),
+                1 => median3(w(0), w(1), w(2)),
                 _ => {
-                    let s = &mut scratch[..w.len()];
-                    s.copy_from_slice(w);
+                    let s = &mut scratch[..2 * r + 1];
+                    for (k, x) in s.iter_mut().enumerate() {
+                        *x = w(k);
+                    }
                     s.sort_unstable_by(f32::total_cmp);
                     s[r]
                 }
@@ -55,18 +58,30 @@ pub(crate) fn median_filter(values: &[[f32; 4]], window: usize) -> Vec<[f32; 4]>
     out
 }
 
-fn median3(a: f32, b: f32, c: f32) -> f32 {
-    a.min(b).max(a.max(b).min(c))
+/// Median of five on each of four lanes, by a nine-exchange sorting network (branch-free
+/// min/max, written out so the five vectors stay in registers).
+fn median5_lanes(v: [[f32; 4]; 5]) -> [f32; 4] {
+    // Lane-wise min/max as compare-and-select (maps to vector min/max; inputs are finite).
+    fn exchange(a: &mut [f32; 4], b: &mut [f32; 4]) {
+        let (x, y) = (*a, *b);
+        *a = std::array::from_fn(|p| if x[p] < y[p] { x[p] } else { y[p] });
+        *b = std::array::from_fn(|p| if x[p] < y[p] { y[p] } else { x[p] });
+    }
+    let [mut a, mut b, mut c, mut d, mut e] = v;
+    exchange(&mut a, &mut b);
+    exchange(&mut d, &mut e);
+    exchange(&mut c, &mut e);
+    exchange(&mut c, &mut d);
+    exchange(&mut a, &mut d);
+    exchange(&mut a, &mut c);
+    exchange(&mut b, &mut e);
+    exchange(&mut b, &mut d);
+    exchange(&mut b, &mut c);
+    c
 }
 
-/// Median of five by a nine-exchange sorting network (branch-free min/max).
-fn median5(mut v: [f32; 5]) -> f32 {
-    for (i, j) in [(0, 1), (3, 4), (2, 4), (2, 3), (0, 3), (0, 2), (1, 4), (1, 3), (1, 2)] {
-        let (a, b) = (v[i], v[j]);
-        v[i] = a.min(b);
-        v[j] = a.max(b);
-    }
-    v[2]
+fn median3(a: f32, b: f32, c: f32) -> f32 {
+    a.min(b).max(a.max(b).min(c))
 }
 
 /// Normalised Gaussian taps for offsets `0..=radius` frames (one side; symmetric).
@@ -158,6 +173,12 @@ const MEDIAN_HOLD_MAX: usize = 63;
 /// NaN. A step between two held values passes unchanged, and a run of frames that holds
 /// less than half of the weight around a frame cannot move it. Frames without moments
 /// neither change nor contribute, like in [`hold_filter`].
+///
+/// The windows of frames `stride` apart differ by one frame in and one out, so each
+/// parameter's window is kept sorted as it slides (one insertion and one removal of a
+/// few dozen entries per frame) and the median is the first entry at which the
+/// weights, added in value order, reach half their sum: no sort and no search of
+/// candidates per frame (the per-frame search was half the timeline's time).
 pub(crate) fn median_hold(
     values: &[[f32; 4]],
     guides: &[Option<[f32; 2]>],
@@ -174,58 +195,119 @@ pub(crate) fn median_hold(
     let taps: Vec<f32> =
         (0..=reach).map(|k| (-0.5 * ((k * stride) as f64 / sigma_frames).powi(2)).exp() as f32).collect();
     let inv_g = (-0.5 / (guide_sigma * guide_sigma)) as f32;
+    // Time taps for offsets −reach..=reach.
+    let taps_both: Vec<f32> = (0..=2 * reach).map(|k| taps[k.abs_diff(reach)]).collect();
     let mut out = values.to_vec();
-    let mut w = [0f32; MEDIAN_HOLD_MAX];
-    let mut v = [0f32; MEDIAN_HOLD_MAX];
-    let mut frames = [0usize; MEDIAN_HOLD_MAX];
-    for (i, o) in out.iter_mut().enumerate() {
-        let Some(gi) = guides[i] else { continue };
-        // The window's frames with moments and their weights.
-        let mut m = 0;
-        let back = (i / stride).min(reach);
-        for k in 0..=back + reach {
-            let j = i + k * stride - back * stride;
-            let Some(gj) = guides.get(j).copied().flatten() else { continue };
-            let (d0, d1) = (gj[0] - gi[0], gj[1] - gi[1]);
-            w[m] = taps[k.abs_diff(back)] * fast_exp(inv_g * (d0 * d0 + d1 * d1));
-            frames[m] = j;
-            m += 1;
+    // Per parameter, the window's values sorted, each with its position in the class.
+    let mut sorted: [SortedWindow; 4] = std::array::from_fn(|_| SortedWindow::default());
+    // Weight of the window's frame at class position qj, at index qj + reach - q.
+    let mut w = vec![0f32; 2 * reach + 1];
+    let (mut cv, mut cg, mut ch) = (Vec::new(), Vec::new(), Vec::new());
+    // Frames r, r + stride, r + 2 stride… (a class) only ever meet each other.
+    for r in 0..stride.min(n) {
+        // The class's values and moments side by side (frames without moments weigh 0
+        // through `ch`, keeping the weight loop free of branches).
+        cv.clear();
+        cg.clear();
+        ch.clear();
+        for i in (r..n).step_by(stride) {
+            cv.push(values[i]);
+            cg.push(guides[i].unwrap_or([0.0; 2]));
+            ch.push(if guides[i].is_some() { 1f32 } else { 0.0 });
         }
-        let half = 0.5 * w[..m].iter().sum::<f32>();
-        for p in 0..4 {
-            for (x, &j) in v[..m].iter_mut().zip(&frames[..m]) {
-                *x = values[j][p];
+        let count = cv.len();
+        for s in &mut sorted {
+            s.len = 0;
+        }
+        let mut added = 0;
+        for q in 0..count {
+            // Slide: frames up to q + reach come in, frame q - reach - 1 goes out.
+            while added < count && added <= q + reach {
+                if ch[added] > 0.0 {
+                    for (p, s) in sorted.iter_mut().enumerate() {
+                        s.insert(cv[added][p], added as u32);
+                    }
+                }
+                added += 1;
             }
-            o[p] = weighted_median(&v[..m], &w[..m], half);
+            if q > reach && ch[q - reach - 1] > 0.0 {
+                for s in &mut sorted {
+                    s.remove((q - reach - 1) as u32);
+                }
+            }
+            if ch[q] == 0.0 {
+                continue;
+            }
+            let gi = cg[q];
+            let lo = q.saturating_sub(reach);
+            let hi = (q + reach).min(count - 1);
+            let wk = &mut w[lo + reach - q..=hi + reach - q];
+            for (((wj, gj), hj), tap) in
+                wk.iter_mut().zip(&cg[lo..=hi]).zip(&ch[lo..=hi]).zip(&taps_both[lo + reach - q..])
+            {
+                let (d0, d1) = (gj[0] - gi[0], gj[1] - gi[1]);
+                *wj = hj * tap * fast_exp(inv_g * (d0 * d0 + d1 * d1));
+            }
+            let half = 0.5 * wk.iter().sum::<f32>();
+            for (o, s) in out[r + q * stride].iter_mut().zip(&sorted) {
+                *o = s.lower_weighted_median(&w, q.wrapping_sub(reach), half);
+            }
         }
     }
     out
 }
 
-/// The smallest of `values` at or below which at least `half` of the `weights` lie (the
-/// lower weighted median; `half` is half their sum). Without sorting: the weight at or
-/// below a value grows with the value, so once one value passes, larger ones need no
-/// test, and once one fails, smaller ones fail too; in the values' own order that leaves
-/// a handful of tests of a few dozen compare-and-adds each.
-fn weighted_median(values: &[f32], weights: &[f32], half: f32) -> f32 {
-    let (mut best, mut failed) = (f32::INFINITY, f32::NEG_INFINITY);
-    for &x in values {
-        if x >= best || x <= failed {
-            continue;
+/// The values of one parameter in a [`median_hold`] window, in ascending order, each with
+/// its frame's position in the class. Updated by insertion-sort steps: the window holds
+/// a few dozen entries and changes by one in and one out per frame.
+struct SortedWindow {
+    entries: [(f32, u32); MEDIAN_HOLD_MAX],
+    len: usize,
+}
+
+impl Default for SortedWindow {
+    fn default() -> Self {
+        SortedWindow { entries: [(0.0, 0); MEDIAN_HOLD_MAX], len: 0 }
+    }
+}
+
+impl SortedWindow {
+    fn insert(&mut self, x: f32, q: u32) {
+        let mut k = self.len;
+        while k > 0 && self.entries[k - 1].0 > x {
+            self.entries[k] = self.entries[k - 1];
+            k -= 1;
         }
-        let below: f32 = values.iter().zip(weights).map(|(&y, &w)| if y <= x { w } else { 0.0 }).sum();
-        if below >= half {
-            best = x;
-        } else {
-            failed = x;
+        self.entries[k] = (x, q);
+        self.len += 1;
+    }
+
+    fn remove(&mut self, q: u32) {
+        let e = &mut self.entries[..self.len];
+        if let Some(at) = e.iter().position(|x| x.1 == q) {
+            // A plain loop: a few entries, where a memmove call would cost more.
+            for k in at + 1..e.len() {
+                e[k - 1] = e[k];
+            }
+            self.len -= 1;
         }
     }
-    // No candidate only for non-finite input, which the timeline never passes; answer
-    // with an input all the same.
-    if best.is_finite() {
-        best
-    } else {
-        values[values.len() / 2]
+
+    /// The first value at which the weights, added in ascending order of value, reach
+    /// `half`: the lower weighted median. The weight of position `q` is `w[q - first]`
+    /// (wrapping: `first` is below 0 near the start). Rounding can leave the last sum a
+    /// hair short of `half` only when the last entry holds the rest of the weight, so
+    /// the last value answers then.
+    fn lower_weighted_median(&self, w: &[f32], first: usize, half: f32) -> f32 {
+        let e = &self.entries[..self.len];
+        let mut acc = 0f32;
+        for &(x, q) in e {
+            acc += w[(q as usize).wrapping_sub(first)];
+            if acc >= half {
+                return x;
+            }
+        }
+        e.last().map_or(0.0, |x| x.0)
     }
 }
 
@@ -321,7 +403,10 @@ mod tests {
         let mut count = 0;
         permute(&mut idx, 0, &mut |p| {
             let v = [base[p[0]], base[p[1]], base[p[2]], base[p[3]], base[p[4]]];
-            assert_eq!(median5(v), 0.2, "{v:?}");
+            // Lanes hold the arrangement, its reverse and two rotations.
+            let lanes: [[f32; 4]; 5] =
+                std::array::from_fn(|k| [v[k], v[4 - k], v[(k + 1) % 5], v[(k + 3) % 5]]);
+            assert_eq!(median5_lanes(lanes), [0.2; 4], "{v:?}");
             assert_eq!(median3(v[0], v[1], v[2]), {
                 let mut t = [v[0], v[1], v[2]];
                 t.sort_by(f32::total_cmp);
@@ -429,24 +514,56 @@ mod tests {
         unreachable!("the weights sum to twice half")
     }
 
-    #[test]
-    fn weighted_median_matches_sorting() {
-        let mut x = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 40) as f32 / (1u64 << 24) as f32
-        };
-        for n in 1..40 {
-            // Values on a coarse grid, so ties occur too.
-            let values: Vec<f32> = (0..n).map(|_| (next() * 8.0).floor() / 8.0).collect();
-            let weights: Vec<f32> = (0..n).map(|_| next()).collect();
-            let half = 0.5 * weights.iter().sum::<f32>();
-            assert_eq!(weighted_median(&values, &weights, half), sorted_weighted_median(&values, &weights));
+    /// [`median_hold`] the slow way: per frame, gather its window and sort it.
+    fn naive_median_hold(
+        values: &[[f32; 4]],
+        guides: &[Option<[f32; 2]>],
+        sigma_frames: f64,
+        guide_sigma: f64,
+        stride: usize,
+    ) -> Vec<[f32; 4]> {
+        let reach = ((2.0 * sigma_frames / stride as f64).floor() as usize).min(MEDIAN_HOLD_MAX / 2);
+        if values.len() < 2 || reach == 0 {
+            return values.to_vec();
         }
-        assert_eq!(weighted_median(&[3.0, 1.0, 2.0], &[1.0, 1.0, 1.0], 1.5), 2.0);
-        assert_eq!(weighted_median(&[3.0, 1.0, 2.0], &[5.0, 1.0, 1.0], 3.5), 3.0, "a heavy value wins");
+        let mut out = values.to_vec();
+        for (i, o) in out.iter_mut().enumerate() {
+            let Some(gi) = guides[i] else { continue };
+            let (mut v, mut w) = (Vec::new(), Vec::new());
+            for j in (i % stride..values.len()).step_by(stride).filter(|j| j.abs_diff(i) <= reach * stride) {
+                let Some(gj) = guides[j] else { continue };
+                let tap = (-0.5 * (j.abs_diff(i) as f64 / sigma_frames).powi(2)).exp() as f32;
+                let (d0, d1) = (gj[0] - gi[0], gj[1] - gi[1]);
+                w.push(tap * fast_exp((-0.5 / (guide_sigma * guide_sigma)) as f32 * (d0 * d0 + d1 * d1)));
+                v.push(values[j]);
+            }
+            for p in 0..4 {
+                let column: Vec<f32> = v.iter().map(|x| x[p]).collect();
+                o[p] = sorted_weighted_median(&column, &w);
+            }
+        }
+        out
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn median_hold_matches_sorting_each_window(
+            // Values on a coarse grid, so ties occur too.
+            values in proptest::collection::vec(proptest::array::uniform4(0u8..9), 0..150),
+            moments in proptest::collection::vec(proptest::option::weighted(0.85, (0.5f32..2.0, 0.1f32..1.0)), 150),
+            sigma_frames in 0.0f64..30.0,
+            guide_sigma in 0.01f64..1.0,
+            stride in 1usize..5,
+        ) {
+            let values: Vec<[f32; 4]> = values.iter().map(|v| v.map(|x| f32::from(x) / 8.0)).collect();
+            let guides: Vec<Option<[f32; 2]>> =
+                moments[..values.len()].iter().map(|m| m.map(|(a, b)| [a, b])).collect();
+            let fast = median_hold(&values, &guides, sigma_frames, guide_sigma, stride);
+            let slow = naive_median_hold(&values, &guides, sigma_frames, guide_sigma, stride);
+            // Sums in another order may round a tie with half the weight either way.
+            let differ = fast.iter().zip(&slow).filter(|(a, b)| a != b).count();
+            proptest::prop_assert!(differ <= values.len() / 50, "{differ} frames differ");
+        }
     }
 
     /// Frames with the same moments throughout, as in a held vowel.
