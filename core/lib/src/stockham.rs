@@ -4,8 +4,10 @@
 //! through `dyn Fft`, which links all three process methods of every butterfly a plan
 //! could pick — about 40 KiB of the gzipped module. The analysis asks for a handful of
 //! lengths 2^a·3^b (powers of two for the pulse and frame spectra, 2^a·3 for the pitch
-//! autocorrelation), which this file transforms with radix-4, -2 and -3 passes; any other
-//! prime factor gets a direct O(p²) butterfly, so every length ≥ 1 works.
+//! autocorrelation), which this file transforms with radix-8, -4, -2 and -3 passes (one 8
+//! when the power of two is odd, so 384 = 8·4·4·3 takes four passes); any other prime
+//! factor gets a direct O(p²) butterfly, so every length ≥ 1 works. The kernels are the
+//! forward transform's; the inverse conjugates on the way in and out.
 //!
 //! Each pass of radix `r` reads a sequence of length `len` at stride `stride` and writes
 //! its `r` sub-transforms interleaved (the Stockham ordering), so no bit-reversal pass is
@@ -38,11 +40,16 @@ pub struct StockhamFft {
     roots: Vec<C>,
 }
 
-/// e^(∓2πi·k/n): the forward transform's kernel (minus) or the inverse's (plus), in f64.
-fn root(k: usize, n: usize, forward: bool) -> C {
+/// e^(−2πi·k/n), the forward transform's kernel, rounded from f64.
+fn root(k: usize, n: usize) -> C {
     let phase = 2.0 * std::f64::consts::PI * (k % n) as f64 / n as f64;
-    let im = if forward { -phase.sin() } else { phase.sin() };
-    C::new(phase.cos() as f32, im as f32)
+    C::new(phase.cos() as f32, -phase.sin() as f32)
+}
+
+/// z·ω_4 = z·(−i), the forward transform's quarter turn.
+#[inline(always)]
+fn rot_quarter(z: C) -> C {
+    C::new(z.im, -z.re)
 }
 
 impl StockhamFft {
@@ -50,16 +57,18 @@ impl StockhamFft {
     pub fn new(n: usize, direction: FftDirection) -> StockhamFft {
         let n = n.max(1);
         let forward = direction == FftDirection::Forward;
-        // Radices: 4s (one 2 if the power of two is odd), 3s, then any other primes.
+        // Radices: one 8 when the power of two is odd (else 2·4 would cost a pass more), 4s,
+        // then 3s and any other primes.
         let mut radices = Vec::new();
         let mut rest = n;
+        let twos = n.trailing_zeros();
+        if twos % 2 == 1 {
+            radices.push(if twos >= 3 { 8 } else { 2 });
+            rest >>= twos.min(3);
+        }
         while rest.is_multiple_of(4) {
             radices.push(4);
             rest /= 4;
-        }
-        if rest.is_multiple_of(2) {
-            radices.push(2);
-            rest /= 2;
         }
         let mut p = 3;
         while rest > 1 {
@@ -80,7 +89,7 @@ impl StockhamFft {
             let twiddle_at = twiddles.len();
             for p in 0..m {
                 for u in 1..radix {
-                    twiddles.push(root(p * u, len, forward));
+                    twiddles.push(root(p * u, len));
                 }
             }
             passes.push(Pass { radix, len, stride, twiddle_at });
@@ -88,8 +97,8 @@ impl StockhamFft {
             stride *= radix;
         }
         for pass in &passes {
-            if pass.radix > 4 {
-                roots.extend((0..pass.radix).map(|k| root(k, pass.radix, forward)));
+            if !matches!(pass.radix, 2 | 3 | 4 | 8) {
+                roots.extend((0..pass.radix).map(|k| root(k, pass.radix)));
             }
         }
         StockhamFft { n, forward, passes, twiddles, roots }
@@ -114,6 +123,10 @@ impl StockhamFft {
         let n = self.n;
         assert!(buf.len() == n && scratch.len() >= n, "FFT buffer lengths");
         let scratch = &mut scratch[..n];
+        // The kernels are the forward transform's; the inverse is conj(FFT(conj(x))).
+        if !self.forward {
+            buf.iter_mut().for_each(|z| z.im = -z.im);
+        }
         let mut in_buf = true;
         let mut roots_at = 0;
         for pass in &self.passes {
@@ -121,6 +134,7 @@ impl StockhamFft {
                 if in_buf { (&*buf, &mut *scratch) } else { (&*scratch, &mut *buf) };
             match pass.radix {
                 4 => self.radix4(pass, x, y),
+                8 => self.radix8(pass, x, y),
                 2 => self.radix2(pass, x, y),
                 3 => self.radix3(pass, x, y),
                 r => {
@@ -132,6 +146,9 @@ impl StockhamFft {
         }
         if !in_buf {
             buf.copy_from_slice(scratch);
+        }
+        if !self.forward {
+            buf.iter_mut().for_each(|z| z.im = -z.im);
         }
     }
 
@@ -150,12 +167,11 @@ impl StockhamFft {
         }
     }
 
+    /// Radix 4 (ω_4 = −i). Row p = 0 has unit twiddles.
     fn radix4(&self, pass: &Pass, x: &[C], y: &mut [C]) {
         let (m, s) = (pass.len / 4, pass.stride);
         let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + 3 * m];
-        let forward = self.forward;
         for p in 0..m {
-            let (w1, w2, w3) = (tw[3 * p], tw[3 * p + 1], tw[3 * p + 2]);
             let x0 = &x[s * p..s * p + s];
             let x1 = &x[s * (p + m)..s * (p + m) + s];
             let x2 = &x[s * (p + 2 * m)..s * (p + 2 * m) + s];
@@ -164,16 +180,73 @@ impl StockhamFft {
             let (y01, y23) = out.split_at_mut(2 * s);
             let (y0, y1) = y01.split_at_mut(s);
             let (y2, y3) = y23.split_at_mut(s);
-            for q in 0..s {
+            let butterfly = |q: usize| {
                 let (a0, a1, a2, a3) = (x0[q], x1[q], x2[q], x3[q]);
                 let (t0, t1, t2) = (a0 + a2, a0 - a2, a1 + a3);
-                let d = a1 - a3;
-                // (a1 − a3)·ω_4: −i forward, +i inverse.
-                let t3 = if forward { C::new(d.im, -d.re) } else { C::new(-d.im, d.re) };
-                y0[q] = t0 + t2;
-                y1[q] = (t1 + t3) * w1;
-                y2[q] = (t0 - t2) * w2;
-                y3[q] = (t1 - t3) * w3;
+                let t3 = rot_quarter(a1 - a3);
+                [t0 + t2, t1 + t3, t0 - t2, t1 - t3]
+            };
+            if p == 0 {
+                for q in 0..s {
+                    [y0[q], y1[q], y2[q], y3[q]] = butterfly(q);
+                }
+            } else {
+                let (w1, w2, w3) = (tw[3 * p], tw[3 * p + 1], tw[3 * p + 2]);
+                for q in 0..s {
+                    let [c0, c1, c2, c3] = butterfly(q);
+                    y0[q] = c0;
+                    y1[q] = c1 * w1;
+                    y2[q] = c2 * w2;
+                    y3[q] = c3 * w3;
+                }
+            }
+        }
+    }
+
+    /// Radix 8: two radix-4 butterflies (even and odd inputs) joined by ω_8^u.
+    fn radix8(&self, pass: &Pass, x: &[C], y: &mut [C]) {
+        let (m, s) = (pass.len / 8, pass.stride);
+        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + 7 * m];
+        let h = std::f32::consts::FRAC_1_SQRT_2;
+        for p in 0..m {
+            let input = |t: usize| &x[s * (p + t * m)..s * (p + t * m) + s];
+            let xs = [input(0), input(1), input(2), input(3), input(4), input(5), input(6), input(7)];
+            let out = &mut y[s * 8 * p..s * 8 * p + 8 * s];
+            for q in 0..s {
+                let a = |t: usize| xs[t][q];
+                let four = |b0: C, b1: C, b2: C, b3: C| {
+                    let (t0, t1, t2) = (b0 + b2, b0 - b2, b1 + b3);
+                    let t3 = rot_quarter(b1 - b3);
+                    [t0 + t2, t1 + t3, t0 - t2, t1 - t3]
+                };
+                let e = four(a(0), a(2), a(4), a(6));
+                let o = four(a(1), a(3), a(5), a(7));
+                // ω_8^u·o_u for u = 1, 2, 3 (ω_8 = (1 − i)/√2).
+                let o1 = rot_quarter(o[1]);
+                let o1 = C::new((o[1].re + o1.re) * h, (o[1].im + o1.im) * h);
+                let o2 = rot_quarter(o[2]);
+                let o3 = rot_quarter(o[3]);
+                let o3 = C::new((o3.re - o[3].re) * h, (o3.im - o[3].im) * h);
+                let c = [
+                    e[0] + o[0],
+                    e[1] + o1,
+                    e[2] + o2,
+                    e[3] + o3,
+                    e[0] - o[0],
+                    e[1] - o1,
+                    e[2] - o2,
+                    e[3] - o3,
+                ];
+                out[q] = c[0];
+                if p == 0 {
+                    for u in 1..8 {
+                        out[q + s * u] = c[u];
+                    }
+                } else {
+                    for u in 1..8 {
+                        out[q + s * u] = c[u] * tw[7 * p + u - 1];
+                    }
+                }
             }
         }
     }
@@ -181,8 +254,8 @@ impl StockhamFft {
     fn radix3(&self, pass: &Pass, x: &[C], y: &mut [C]) {
         let (m, s) = (pass.len / 3, pass.stride);
         let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + 2 * m];
-        // ω_3 = −1/2 ∓ i·√3/2; the ∓ sits in `h`.
-        let h = if self.forward { -0.866_025_4_f32 } else { 0.866_025_4 };
+        // ω_3 = −1/2 − i·√3/2.
+        let h = -0.866_025_4_f32;
         for p in 0..m {
             let (w1, w2) = (tw[2 * p], tw[2 * p + 1]);
             let x0 = &x[s * p..s * p + s];
