@@ -158,8 +158,10 @@ pub struct Frame {
 pub struct TimelineSettings {
     /// Frames per second, 12–120.
     pub fps: f64,
-    /// Standard deviation of the zero-phase Gaussian over frames, seconds; 0 turns the
-    /// smoothing off. 35 ms removes pulse jitter while a vowel change still reaches 90 %
+    /// Standard deviation of the zero-phase smoothing over frames, seconds, counting the
+    /// frame averaging's own box of one frame (σ = 1/(fps √12), 24 ms at 12 fps): the
+    /// Gaussian adds the rest, so low frame rates are not smoothed twice; 0 turns the
+    /// Gaussian off. 35 ms removes pulse jitter while a vowel change still reaches 90 %
     /// of its new value about 50 ms after it happens.
     pub smoothing_s: f64,
     /// Pulses in the running median applied before resampling (odd; 1 turns it off).
@@ -185,11 +187,16 @@ pub struct TimelineSettings {
     /// only where their moments differ from their neighbours' (see
     /// [`Self::median_hold_guide`]).
     pub median_hold_s: f64,
-    /// Moment distance (kHz and kHz², Euclidean) over which the weighted median's weight
-    /// falls to e^-1/2. 0.05 lets the wander of a held vowel's moments (median 0.08 on the
-    /// espeak voices) vote together while a 150 ms sound between neighbours 0.17 or more
-    /// away still reaches 90 % of its pose; closer neighbours (the built-in model's ae/o
-    /// and oo/ey, 0.11–0.13 apart) can lose sounds shorter than 200 ms to it.
+    /// Moment distance (kHz and kHz², Euclidean) at which a vote in the weighted median
+    /// weighs e^-1/2; the weight is e^(−(d/σ)⁸/2), nearly full (0.97) up to 0.7σ and
+    /// under 0.02 beyond 1.3σ. 0.08 lets the wander of a held vowel's moments (median
+    /// 0.08 on the espeak voices) vote together while a 150 ms sound between neighbours
+    /// 0.17 or more away still reaches 90 % of its pose, and a 200 ms sound between the
+    /// closest (the built-in model's ae/o and oo/ey, 0.11–0.13 apart) 80 %; shorter
+    /// sounds between those can be lost to it. On the espeak voices' held vowels this
+    /// took the RMS frame-to-frame change from 0.039 (a Gaussian weight of σ 0.05) to
+    /// 0.029; a Gaussian weight broad enough to do better (σ 0.06: 0.032) loses those
+    /// 200 ms sounds at 12 fps (74 %).
     pub median_hold_guide: f64,
     /// Silences shorter than this are bridged with an S-curve; longer ones close the mouth.
     pub short_silence_s: f64,
@@ -229,8 +236,9 @@ impl Default for TimelineSettings {
             median_pulses: 5,
             hold_s: 0.3,
             hold_guide: 0.02,
+
             median_hold_s: 0.3,
-            median_hold_guide: 0.05,
+            median_hold_guide: 0.08,
             short_silence_s: 0.5,
             lead_s: 0.1,
             close_ramp_s: 0.12,
@@ -570,7 +578,12 @@ fn place_spans(spans: Vec<Span>, knots: &[Knot], settings: &TimelineSettings) ->
             _ => merged.push((s, first, last)),
         }
     }
-    let taps = smooth::gaussian_taps(settings.smoothing_s * fps);
+    // The frame averaging is itself a box of one frame (σ = 1/(fps √12)); the Gaussian adds
+    // only what is missing to `smoothing_s` (variances add), so low frame rates are not
+    // smoothed twice.
+    let box_var_s2 = 1.0 / (12.0 * fps * fps);
+    let extra_s = (settings.smoothing_s.powi(2) - box_var_s2).max(0.0).sqrt();
+    let taps = smooth::gaussian_taps(extra_s * fps);
     merged
         .into_iter()
         .map(|(span, first, last)| {

@@ -164,8 +164,9 @@ pub(crate) fn frame_guides(
 const MEDIAN_HOLD_MAX: usize = 63;
 
 /// The robust hold: per frame and parameter, the weighted median of the frames within
-/// 2σ (σ = `sigma_frames`), each weighted by a Gaussian of time times a Gaussian of the
-/// distance between the two frames' spectral moments (σ = `guide_sigma`). Only every
+/// 2σ (σ = `sigma_frames`), each weighted by a Gaussian of time times a steep function of
+/// the distance between the two frames' spectral moments ([`guide_weight`], σ =
+/// `guide_sigma`). Only every
 /// `stride`-th frame on either side is weighed (the window is symmetric about the frame,
 /// so the filter has zero phase); at most [`MEDIAN_HOLD_MAX`] frames per window.
 ///
@@ -194,7 +195,7 @@ pub(crate) fn median_hold(
     }
     let taps: Vec<f32> =
         (0..=reach).map(|k| (-0.5 * ((k * stride) as f64 / sigma_frames).powi(2)).exp() as f32).collect();
-    let inv_g = (-0.5 / (guide_sigma * guide_sigma)) as f32;
+    let inv_s2 = (1.0 / (guide_sigma * guide_sigma)) as f32;
     // Time taps for offsets −reach..=reach.
     let taps_both: Vec<f32> = (0..=2 * reach).map(|k| taps[k.abs_diff(reach)]).collect();
     let mut out = values.to_vec();
@@ -221,7 +222,13 @@ pub(crate) fn median_hold(
         }
         let mut added = 0;
         for q in 0..count {
-            // Slide: frames up to q + reach come in, frame q - reach - 1 goes out.
+            // Slide: frame q - reach - 1 goes out, frames up to q + reach come in (in this
+            // order, so a window never holds more than 2 reach + 1 entries).
+            if q > reach && ch[q - reach - 1] > 0.0 {
+                for s in &mut sorted {
+                    s.remove((q - reach - 1) as u32);
+                }
+            }
             while added < count && added <= q + reach {
                 if ch[added] > 0.0 {
                     for (p, s) in sorted.iter_mut().enumerate() {
@@ -229,11 +236,6 @@ pub(crate) fn median_hold(
                     }
                 }
                 added += 1;
-            }
-            if q > reach && ch[q - reach - 1] > 0.0 {
-                for s in &mut sorted {
-                    s.remove((q - reach - 1) as u32);
-                }
             }
             if ch[q] == 0.0 {
                 continue;
@@ -246,7 +248,7 @@ pub(crate) fn median_hold(
                 wk.iter_mut().zip(&cg[lo..=hi]).zip(&ch[lo..=hi]).zip(&taps_both[lo + reach - q..])
             {
                 let (d0, d1) = (gj[0] - gi[0], gj[1] - gi[1]);
-                *wj = hj * tap * fast_exp(inv_g * (d0 * d0 + d1 * d1));
+                *wj = hj * tap * guide_weight((d0 * d0 + d1 * d1) * inv_s2);
             }
             let half = 0.5 * wk.iter().sum::<f32>();
             for (o, s) in out[r + q * stride].iter_mut().zip(&sorted) {
@@ -309,6 +311,20 @@ impl SortedWindow {
         }
         e.last().map_or(0.0, |x| x.0)
     }
+}
+
+/// Weight of a vote in [`median_hold`] at squared moment distance `x` (in units of the
+/// guide's σ²): e^(−x⁴/2), nearly flat to 0.7σ (0.97 there), e^−½ at σ and under 0.02
+/// beyond 1.3σ. A Gaussian (e^(−x/2)) is too soft for what the median must tell apart: a
+/// held vowel's moments wander 0.08 kHz (median) from its centre, so its frames must vote
+/// together at that distance, while a short sound between neighbours 0.11–0.13 apart (the
+/// built-in model's closest clusters) must not be outvoted by them. A Gaussian broad
+/// enough for the first (σ 0.1: 0.73 at 0.08) still gives the second's neighbours half a
+/// vote (0.55 at 0.11).
+#[inline]
+fn guide_weight(x: f32) -> f32 {
+    let x2 = x * x;
+    fast_exp(-0.5 * x2 * x2)
 }
 
 /// The hold filter: a bilateral average over frames, weighted by a Gaussian of time
@@ -534,7 +550,7 @@ mod tests {
                 let Some(gj) = guides[j] else { continue };
                 let tap = (-0.5 * (j.abs_diff(i) as f64 / sigma_frames).powi(2)).exp() as f32;
                 let (d0, d1) = (gj[0] - gi[0], gj[1] - gi[1]);
-                w.push(tap * fast_exp((-0.5 / (guide_sigma * guide_sigma)) as f32 * (d0 * d0 + d1 * d1)));
+                w.push(tap * guide_weight((d0 * d0 + d1 * d1) * (1.0 / (guide_sigma * guide_sigma)) as f32));
                 v.push(values[j]);
             }
             for p in 0..4 {
