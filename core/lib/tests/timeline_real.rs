@@ -14,9 +14,10 @@
 //! (`short_sounds_stay_visible`). The robust hold's vote weight is nearly flat up to
 //! 0.7 of its guide σ (0.08) and falls off steeply after it, so the wander votes together
 //! while the closest clusters' short sounds still stand; with a Gaussian weight (σ 0.05)
-//! the median was 0.039. Measured: median 0.029 (raw 0.22, before the robust hold 0.061);
-//! a voice's own trained model reaches 0.023 (second test; 0.019 when trained on magnitude
-//! moments, before trained models moved to power moments for accuracy).
+//! the median was 0.039; the hold filter's guide of 0.03 (0.02 before) took it from 0.029
+//! to 0.023. Measured: median 0.023 (raw 0.22, before the robust hold 0.049); a voice's
+//! own trained model reaches 0.022 (second test; 0.019 with the older settings when
+//! trained on magnitude moments, before trained models moved to power moments).
 
 use std::path::{Path, PathBuf};
 
@@ -118,21 +119,21 @@ fn smoothing_steadies_held_vowels_of_real_analyses() {
         medians.push(median);
     }
     // What the timeline achieves on this model, as measured (raw 0.22, median + Gaussian
-    // 0.10, + hold 0.061, default 0.029); the 0.02 is not met with the built-in
+    // 0.10, + hold 0.049, default 0.023); the 0.02 is not met with the built-in
     // model (see the file's comment). Guard against regressions.
     assert!(medians[3] <= 0.2 * medians[0], "smoothing removes less than expected: {medians:?}");
-    assert!(medians[2] <= 0.8 * medians[1], "the hold filter no longer helps: {medians:?}");
+    assert!(medians[2] <= 0.6 * medians[1], "the hold filter no longer helps: {medians:?}");
     assert!(medians[3] <= 0.55 * medians[2], "the robust hold no longer helps: {medians:?}");
-    assert!(medians[3] <= 0.032, "held vowels jitter more than before: {medians:?}");
+    assert!(medians[3] <= 0.025, "held vowels jitter more than before: {medians:?}");
 }
 
 /// The same measurement with each voice's own trained model (trained on its sustained take
 /// at pitch 50 / speed 150 and both words; measured on the other two sustained takes): its
 /// clusters do not overlap the way the pooled built-in clusters do, so a held vowel stays
 /// on its sound's flat part more of the time. Measured with the default training settings
-/// (power moments): median 0.023 against the built-in model's 0.029 on the same takes. The
+/// (power moments): median 0.022 against the built-in model's 0.023 on the same takes. The
 /// issue's figure (RMS frame-to-frame change at most 0.02 at 30 fps) is not met: with
-/// magnitude moments the same models reached 0.019, but classified 83.8 % of takes instead
+/// magnitude moments the same models reached 0.019 (earlier timeline settings), but classified 83.8 % of takes instead
 /// of 89.2 %, and the robust hold's guide is tuned on magnitude moments. Guarded against
 /// regressions here.
 #[test]
@@ -189,5 +190,5 @@ fn own_trained_models_jitter_less_than_the_builtin() {
         quantile(&mut pooled, 0.9)
     );
     assert!(own_median < pooled_median, "a voice's own model no longer jitters less than the built-in");
-    assert!(own_median <= 0.025, "held vowels jitter more with their own model: {own_median:.4} (was 0.023)");
+    assert!(own_median <= 0.023, "held vowels jitter more with their own model: {own_median:.4} (was 0.022)");
 }

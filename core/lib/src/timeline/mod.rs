@@ -173,10 +173,13 @@ pub struct TimelineSettings {
     /// and the filter does not mix the two sides. 0 turns it off.
     pub hold_s: f64,
     /// Moment distance (kHz and kHz², Euclidean) over which the hold filter's weight
-    /// falls to e^-1/2: smaller keeps more detail, larger holds more. 0.02 is a fifth of
-    /// the distance between the closest training clusters of the built-in model (0.11),
-    /// so even with scattered moments a change between any two of its sounds keeps its
-    /// speed (90 % within 80 ms), while a held sound's values are still averaged.
+    /// falls to e^-1/2: smaller keeps more detail, larger holds more. 0.03 is under a
+    /// third of the distance between the closest training clusters of the built-in model
+    /// (0.11), so even with scattered moments a change between any two of its sounds keeps
+    /// its speed (90 % within 80 ms: 73 ms for ae→o under noise at 30 fps; 0.035 takes
+    /// 87 ms) and a 200 ms sound between them reaches 80 % (81 % at 120 fps), while a held
+    /// sound's values are averaged over more of its wander than at 0.02 (median jitter of
+    /// the espeak voices' held vowels 0.023 against 0.029).
     pub hold_guide: f64,
     /// Reach (standard deviation, seconds; the window is cut at 2σ) of the weighted median
     /// over frames that runs before the hold filter; 0 turns it off. Real held vowels
@@ -235,7 +238,7 @@ impl Default for TimelineSettings {
             smoothing_s: 0.035,
             median_pulses: 5,
             hold_s: 0.3,
-            hold_guide: 0.02,
+            hold_guide: 0.03,
 
             median_hold_s: 0.3,
             median_hold_guide: 0.08,
