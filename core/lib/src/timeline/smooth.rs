@@ -222,20 +222,26 @@ pub(crate) fn median_hold(
         }
         let mut added = 0;
         for q in 0..count {
-            // Slide: frame q - reach - 1 goes out, frames up to q + reach come in (in this
-            // order, so a window never holds more than 2 reach + 1 entries).
-            if q > reach && ch[q - reach - 1] > 0.0 {
-                for s in &mut sorted {
-                    s.remove((q - reach - 1) as u32);
-                }
-            }
+            // Slide: frame q - reach - 1 goes out, frames up to q + reach come in. The two
+            // are one replacement where both have moments, so a window never holds more
+            // than 2 reach + 1 entries.
+            let mut leaving = q.checked_sub(reach + 1).filter(|&j| ch[j] > 0.0);
             while added < count && added <= q + reach {
                 if ch[added] > 0.0 {
                     for (p, s) in sorted.iter_mut().enumerate() {
-                        s.insert(cv[added][p], added as u32);
+                        match leaving {
+                            Some(j) => s.replace(j as u32, cv[added][p], added as u32),
+                            None => s.insert(cv[added][p], added as u32),
+                        }
                     }
+                    leaving = None;
                 }
                 added += 1;
+            }
+            if let Some(j) = leaving {
+                for s in &mut sorted {
+                    s.remove(j as u32);
+                }
             }
             if ch[q] == 0.0 {
                 continue;
@@ -282,6 +288,25 @@ impl SortedWindow {
         }
         self.entries[k] = (x, q);
         self.len += 1;
+    }
+
+    /// Put `(x, q)` in the place of the entry of position `gone`, then move it to its
+    /// place in the order: one pass instead of a removal and an insertion.
+    fn replace(&mut self, gone: u32, x: f32, q: u32) {
+        let e = &mut self.entries[..self.len];
+        let Some(mut at) = e.iter().position(|x| x.1 == gone) else {
+            self.insert(x, q);
+            return;
+        };
+        while at > 0 && e[at - 1].0 > x {
+            e[at] = e[at - 1];
+            at -= 1;
+        }
+        while at + 1 < e.len() && e[at + 1].0 < x {
+            e[at] = e[at + 1];
+            at += 1;
+        }
+        e[at] = (x, q);
     }
 
     fn remove(&mut self, q: u32) {
