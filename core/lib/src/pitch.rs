@@ -435,21 +435,26 @@ impl PitchTracker {
 /// Each frame's share of energy within ±[`TONE_PEAK_BINS`] of its strongest bin, from the
 /// power spectra of a frame pair (|A|² real, |B|² imaginary, bins 0..=N/2).
 fn peak_shares(power: &[Complex<f32>]) -> [f64; 2] {
-    let part = |z: &Complex<f32>, slot: usize| if slot == 0 { z.re as f64 } else { z.im as f64 };
-    std::array::from_fn(|slot| {
-        let (mut total, mut peak, mut at) = (0.0f64, 0.0f64, 0usize);
-        for (k, z) in power.iter().enumerate() {
-            let p = part(z, slot);
-            total += p;
-            if p > peak {
-                (peak, at) = (p, k);
-            }
+    // One pass for both frames: totals, and each frame's strongest bin.
+    let (mut total, mut peak, mut at) = ([0.0f32; 2], [0.0f32; 2], [0usize; 2]);
+    for (k, z) in power.iter().enumerate() {
+        total[0] += z.re;
+        total[1] += z.im;
+        if z.re > peak[0] {
+            (peak[0], at[0]) = (z.re, k);
         }
-        if total <= 0.0 {
+        if z.im > peak[1] {
+            (peak[1], at[1]) = (z.im, k);
+        }
+    }
+    std::array::from_fn(|slot| {
+        if total[slot] <= 0.0 {
             return 0.0;
         }
-        let lobe = &power[at.saturating_sub(TONE_PEAK_BINS)..(at + TONE_PEAK_BINS + 1).min(power.len())];
-        lobe.iter().map(|z| part(z, slot)).sum::<f64>() / total
+        let lobe =
+            &power[at[slot].saturating_sub(TONE_PEAK_BINS)..(at[slot] + TONE_PEAK_BINS + 1).min(power.len())];
+        let part = |z: &Complex<f32>| if slot == 0 { z.re } else { z.im };
+        (lobe.iter().map(part).sum::<f32>() / total[slot]) as f64
     })
 }
 
