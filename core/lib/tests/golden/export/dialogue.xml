@@ -8,7 +8,7 @@
     <mouthCue start="0.00" end="0.46">X</mouthCue>
     <mouthCue start="0.46" end="0.50">C</mouthCue>
     <mouthCue start="0.50" end="0.79">D</mouthCue>
-    <mouthCue start="0.79" end="0.83">C</mouthCue>
+    <mouthCue start="0.79" end="0.83">H</mouthCue>
     <mouthCue start="0.83" end="0.92">B</mouthCue>
     <mouthCue start="0.92" end="1.00">A</mouthCue>
     <mouthCue start="1.00" end="1.17">B</mouthCue>
@@ -16,10 +16,10 @@
     <mouthCue start="1.21" end="1.67">F</mouthCue>
     <mouthCue start="1.67" end="1.92">E</mouthCue>
     <mouthCue start="1.92" end="2.00">A</mouthCue>
-    <mouthCue start="2.00" end="2.13">E</mouthCue>
-    <mouthCue start="2.13" end="2.33">B</mouthCue>
-    <mouthCue start="2.33" end="2.38">C</mouthCue>
-    <mouthCue start="2.38" end="2.50">H</mouthCue>
+    <mouthCue start="2.00" end="2.08">E</mouthCue>
+    <mouthCue start="2.08" end="2.29">B</mouthCue>
+    <mouthCue start="2.29" end="2.33">C</mouthCue>
+    <mouthCue start="2.33" end="2.50">H</mouthCue>
     <mouthCue start="2.50" end="2.54">C</mouthCue>
     <mouthCue start="2.54" end="2.58">B</mouthCue>
     <mouthCue start="2.58" end="2.75">G</mouthCue>
