@@ -10,7 +10,7 @@ use libfuzzer_sys::fuzz_target;
 use lipsurf_core::analysis::Analyzer;
 use lipsurf_core::model::Model;
 use lipsurf_core::timeline::{build_timeline, TimelineSettings};
-use lipsurf_core::AnalysisSettings;
+use lipsurf_core::{AnalysisSettings, SpectrumDensity};
 use lipsurf_fuzz::{check_analysis, check_params, Bytes};
 use std::sync::OnceLock;
 
@@ -33,6 +33,7 @@ fuzz_target!(|data: &[u8]| {
             max_f0_hz: b.f64_wild(50.0, 1100.0),
             band_max_khz: b.f64_wild(0.0, 6.0),
             pre_emphasis: b.f64_wild(-0.5, 1.5),
+            spectrum: if b.bool() { SpectrumDensity::Power } else { SpectrumDensity::Magnitude },
         }
     } else {
         AnalysisSettings::default()
