@@ -56,6 +56,13 @@ const STEPS = [
     run: () => sh('cargo', ['clippy', '--workspace', '--all-targets', '--', '-D', 'warnings']),
   },
   {
+    name: 'fuzz-check',
+    // The fuzz targets run on nightly (cargo fuzz), outside `npm test`; this keeps them
+    // building against the library's current API on stable.
+    title: 'cargo check --manifest-path fuzz/Cargo.toml --bins',
+    run: () => sh('cargo', ['check', '--manifest-path', 'fuzz/Cargo.toml', '--bins']),
+  },
+  {
     name: 'cargo-test',
     // The test profile (opt-level 2, no LTO): fat-LTO linking of every test binary would
     // cost more than the optimisation saves in test run time.
