@@ -49,7 +49,7 @@ function cspMetaMatches(): Plugin {
 
 /**
  * Minifies the first-load module's wasm-bindgen glue, which the page and the analysis worker
- * import by URL (web/shared/lite-glue.ts) and Vite therefore emits as an asset, as it is.
+ * import by URL (`importLiteGlue` in web/ui/lipsurf.ts) and Vite therefore emits as an asset, as it is.
  * The page's build holds the worker's assets too, so it runs there only.
  */
 function minifyLiteGlue(): Plugin {

@@ -11,8 +11,8 @@
 // so `animate()` with another model or other settings re-runs only what changed.
 
 // The first-load build of the facade (the worker loads the full one when it first needs it).
+import type * as Lite from '../pkg/lipsurf_wasm_lite.js';
 import type { MouthRenderer } from '../pkg/lipsurf_wasm_lite.js';
-import { importLiteGlue, type LiteGlue } from '../shared/lite-glue.ts';
 import { mixToMono } from '../shared/audio.ts';
 import {
   assertNever,
@@ -358,6 +358,18 @@ export function compiledModule(): Promise<WebAssembly.Module> {
     }
   })();
   return compiled;
+}
+
+type LiteGlue = typeof Lite;
+
+/**
+ * The first-load module's wasm-bindgen glue, imported by URL instead of bundled: the page (for
+ * the renderer) and the analysis worker both instantiate the module, and a bundled copy in each
+ * realm's bundle would be fetched twice. Vite emits the file once, as an asset (minified by a
+ * plugin in vite.config.ts); the worker imports the same URL (`web/worker/lipsurf.worker.ts`).
+ */
+function importLiteGlue(): Promise<LiteGlue> {
+  return import(/* @vite-ignore */ new URL('../pkg/lipsurf_wasm_lite.js', import.meta.url).href) as Promise<LiteGlue>;
 }
 
 let wasmReady: Promise<LiteGlue> | null = null;

@@ -19,7 +19,7 @@
 
 import type * as Full from '../pkg/lipsurf_wasm.js';
 import type { AnalysisResult, Analyzer, Animation, Model, ModelView, Prediction } from '../pkg/lipsurf_wasm.js';
-import { importLiteGlue } from '../shared/lite-glue.ts';
+import type * as Lite from '../pkg/lipsurf_wasm_lite.js';
 import {
   assertNever,
   transferablesOf,
@@ -84,7 +84,9 @@ const ready = new Promise<WebAssembly.Module | null>((resolve) => {
   startInit = resolve;
 })
   .then(async (module) => {
-    const lite = await importLiteGlue();
+    // The glue by URL, the same asset the page imports (see importLiteGlue in web/ui/lipsurf.ts).
+    const url = new URL('../pkg/lipsurf_wasm_lite.js', import.meta.url);
+    const lite = (await import(/* @vite-ignore */ url.href)) as typeof Lite;
     const instance = await lite.default({
       module_or_path: module ?? new URL('../pkg/lipsurf_wasm_lite_bg.wasm', import.meta.url),
     });
