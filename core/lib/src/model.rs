@@ -36,6 +36,12 @@ pub const MODEL_FORMAT: &str = "lipsurf-model";
 /// The document version this build writes and reads.
 pub const MODEL_VERSION: u64 = 1;
 
+/// Two moment points closer than a rounding error of the moments on both axes: one point
+/// to a triangulation, so a model may not hold both (the trainer merges them).
+pub(crate) fn same_point(a: [f64; 2], b: [f64; 2]) -> bool {
+    (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9
+}
+
 /// How a model was made, for people reading the file.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -546,7 +552,7 @@ fn validate(doc: &ModelDoc) -> Result<(Vec<(Sound, MouthParams)>, MouthParams)> 
     crate::order::sort_by_keys(&mut order, |&i| all[i].0);
     for w in order.windows(2) {
         let (p, q) = (&all[w[0]], &all[w[1]]);
-        if (p.0[0] - q.0[0]).abs() < 1e-9 && (p.0[1] - q.0[1]).abs() < 1e-9 {
+        if same_point(p.0, q.0) {
             return Err(Error::Model(format!(
                 "{} and {} are the same point ({}, {})",
                 p.1, q.1, p.0[0], p.0[1]

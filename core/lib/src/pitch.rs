@@ -62,11 +62,12 @@ pub struct PitchFrame {
 /// A run of at least [`TONE_MIN_FRAMES`] frames each with at least this share of its
 /// energy in one spectral peak (±[`TONE_PEAK_BINS`] bins, the window's main lobe) is a
 /// steady tone — a test signal, a hum, a whistle — not a voice: its frames get no voiced
-/// candidates. A voice spreads its energy over several harmonics; only single frames (a
-/// voice bar in a stop closure, a murmur) come near one peak: at most 0.990 over the 426
-/// voice fixtures and never two such frames in a row (`tests/pitch_tones.rs`), while a
-/// sine holds 0.999 for as long as it sounds.
-pub const TONE_PEAK_FRACTION: f64 = 0.99;
+/// candidates. A voice spreads its energy over several harmonics: at most 0.990 in any frame
+/// of the 426 voice fixtures (`tests/pitch_tones.rs`), and 0.98 for a synthetic high "ee"
+/// (f0 300 Hz on its first formant), the most one-peaked vowel. A sine holds 0.9994–0.9999
+/// at most frequencies for as long as it sounds; a few (80 Hz, 220–250 Hz) measure
+/// 0.976–0.996 and may pass for a voice, which is the side to err on.
+pub const TONE_PEAK_FRACTION: f64 = 0.995;
 
 /// Shortest run of one-peak frames taken for a tone: 0.2 s at the 10 ms hop.
 pub const TONE_MIN_FRAMES: usize = 20;

@@ -703,7 +703,9 @@ fn k_medoids(points: &[[f64; 2]], k: usize) -> Vec<[f64; 2]> {
     let pts: Vec<[f64; 2]> = points.iter().step_by(step).copied().collect();
     let mut uniq = pts.clone();
     crate::order::sort_by_keys(&mut uniq, |p| [p[0], p[1]]);
-    uniq.dedup();
+    // Points a rounding error apart count as one (the model refuses both, `model::same_point`):
+    // a synthetic or very steady take gives such pulses.
+    uniq.dedup_by(|a, b| crate::model::same_point(*a, *b));
     let k = k.min(uniq.len());
     if k == 0 {
         return Vec::new();
@@ -740,7 +742,7 @@ fn k_medoids(points: &[[f64; 2]], k: usize) -> Vec<[f64; 2]> {
                 })
                 .copied()
                 .unwrap_or(medoids[j]);
-            if best != medoids[j] && !medoids.contains(&best) {
+            if best != medoids[j] && !medoids.iter().any(|m| crate::model::same_point(*m, best)) {
                 medoids[j] = best;
                 changed = true;
             }
@@ -818,4 +820,28 @@ pub fn classify_take(
     let med = |k: usize| median(params.iter().map(|p| p.to_array()[k] as f64).collect()) as f32;
     let p = MouthParams::new(med(0), med(1), med(2), med(3));
     model.nearest_sound(p).map(|(s, _)| (s, p))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Pulses a rounding error apart (a synthetic or very steady take; the browser's FFT
+    /// rounds differently from the native one) give one representative, not two that the
+    /// model would refuse as the same point.
+    #[test]
+    fn medoids_are_never_the_same_point() {
+        let mut points = Vec::new();
+        for i in 0..60 {
+            let e = (i % 4) as f64 * 1e-12;
+            points.push(if i % 2 == 0 { [0.93 + e, 0.045 - e] } else { [1.2 + e, 0.3] });
+        }
+        let medoids = k_medoids(&points, 8);
+        assert_eq!(medoids.len(), 2, "{medoids:?}");
+        for (i, a) in medoids.iter().enumerate() {
+            for b in &medoids[i + 1..] {
+                assert!(!crate::model::same_point(*a, *b), "{a:?} and {b:?}");
+            }
+        }
+    }
 }

@@ -23,12 +23,15 @@ fn sine(f_hz: f64, rate_hz: u32, seconds: f64, amplitude: f64) -> Vec<f32> {
 fn sines_get_no_pulses_and_a_closed_mouth() {
     let model = Model::builtin().unwrap();
     for rate_hz in [16_000u32, 44_100] {
-        for f_hz in [100.0, 220.0, 440.0, 1_000.0, 1_800.0] {
+        for f_hz in [100.0, 440.0, 1_000.0, 1_800.0] {
             for amplitude in [0.05, 0.5, 0.99] {
                 let x = sine(f_hz, rate_hz, 1.5, amplitude);
                 let a = Analyzer::new(AnalysisSettings::default()).unwrap().analyze(&x, rate_hz).unwrap();
-                let times: Vec<f64> = a.pulses.iter().map(|p| p.t_s).collect();
-                println!("{f_hz} Hz at {rate_hz} Hz, amplitude {amplitude}: pulses at {times:?}");
+                assert!(
+                    a.pulses.is_empty(),
+                    "{f_hz} Hz at {rate_hz} Hz, amplitude {amplitude}: {} pulses",
+                    a.pulses.len()
+                );
                 let t = build_timeline(&a, &model.predict(&a), &TimelineSettings::default()).unwrap();
                 for f in &t.frames {
                     assert!(f.params.jaw.abs() < 1e-6, "{f_hz} Hz opens the mouth at {} s", f.t_s);
@@ -107,4 +110,45 @@ fn voices_are_never_tones() {
         2 * longest < TONE_MIN_FRAMES,
         "a voice holds one spectral peak for {longest} frames in {worst_file}"
     );
+}
+
+/// A pulse train through formant resonators (bandwidth 50 Hz), at 48 kHz, peak 0.3.
+fn synthetic_vowel(f0_hz: f64, formants_hz: &[f64], seconds: f64) -> Vec<f32> {
+    let rate = 48_000.0;
+    let n = (seconds * rate) as usize;
+    let mut x = vec![0.0f64; n];
+    let mut t = 0.0;
+    while (t as usize) < n {
+        x[t as usize] = 1.0;
+        t += rate / f0_hz;
+    }
+    for &f in formants_hz {
+        let r = (-std::f64::consts::PI * 50.0 / rate).exp();
+        let (a1, a2) = (2.0 * r * (2.0 * std::f64::consts::PI * f / rate).cos(), -r * r);
+        let mut y = vec![0.0; n];
+        for i in 0..n {
+            y[i] = x[i] + a1 * if i >= 1 { y[i - 1] } else { 0.0 } + a2 * if i >= 2 { y[i - 2] } else { 0.0 };
+        }
+        x = y;
+    }
+    let peak = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    x.iter().map(|v| (0.3 * v / peak) as f32).collect()
+}
+
+/// The most one-peaked vowels — a high "ee" or "oo" with the fundamental on the first
+/// formant — are still voices.
+#[test]
+fn high_pitched_vowels_stay_voiced() {
+    for (name, formants) in [("ee", [270.0, 2290.0, 3010.0]), ("oo", [300.0, 870.0, 2240.0])] {
+        for f0_hz in [250.0, 300.0, 350.0] {
+            let x = synthetic_vowel(f0_hz, &formants, 1.0);
+            let a = Analyzer::new(AnalysisSettings::default()).unwrap().analyze(&x, 48_000).unwrap();
+            let expected = (0.8 * f0_hz) as usize;
+            assert!(
+                a.pulses.len() > expected,
+                "{name} at {f0_hz} Hz: {} pulses, want > {expected}",
+                a.pulses.len()
+            );
+        }
+    }
 }
