@@ -52,6 +52,14 @@ fn rot_quarter(z: C) -> C {
     C::new(z.im, -z.re)
 }
 
+/// The 4-point forward DFT of `a0..a3` (the radix-4 butterfly, and each half of radix 8).
+#[inline(always)]
+fn dft4(a0: C, a1: C, a2: C, a3: C) -> [C; 4] {
+    let (t0, t1, t2) = (a0 + a2, a0 - a2, a1 + a3);
+    let t3 = rot_quarter(a1 - a3);
+    [t0 + t2, t1 + t3, t0 - t2, t1 - t3]
+}
+
 impl StockhamFft {
     /// The transform of length `n` (0 is treated as 1).
     pub fn new(n: usize, direction: FftDirection) -> StockhamFft {
@@ -180,12 +188,7 @@ impl StockhamFft {
             let (y01, y23) = out.split_at_mut(2 * s);
             let (y0, y1) = y01.split_at_mut(s);
             let (y2, y3) = y23.split_at_mut(s);
-            let butterfly = |q: usize| {
-                let (a0, a1, a2, a3) = (x0[q], x1[q], x2[q], x3[q]);
-                let (t0, t1, t2) = (a0 + a2, a0 - a2, a1 + a3);
-                let t3 = rot_quarter(a1 - a3);
-                [t0 + t2, t1 + t3, t0 - t2, t1 - t3]
-            };
+            let butterfly = |q: usize| dft4(x0[q], x1[q], x2[q], x3[q]);
             if p == 0 {
                 for q in 0..s {
                     [y0[q], y1[q], y2[q], y3[q]] = butterfly(q);
@@ -214,13 +217,8 @@ impl StockhamFft {
             let out = &mut y[s * 8 * p..s * 8 * p + 8 * s];
             for q in 0..s {
                 let a = |t: usize| xs[t][q];
-                let four = |b0: C, b1: C, b2: C, b3: C| {
-                    let (t0, t1, t2) = (b0 + b2, b0 - b2, b1 + b3);
-                    let t3 = rot_quarter(b1 - b3);
-                    [t0 + t2, t1 + t3, t0 - t2, t1 - t3]
-                };
-                let e = four(a(0), a(2), a(4), a(6));
-                let o = four(a(1), a(3), a(5), a(7));
+                let e = dft4(a(0), a(2), a(4), a(6));
+                let o = dft4(a(1), a(3), a(5), a(7));
                 // ω_8^u·o_u for u = 1, 2, 3 (ω_8 = (1 − i)/√2).
                 let o1 = rot_quarter(o[1]);
                 let o1 = C::new((o[1].re + o1.re) * h, (o[1].im + o1.im) * h);
