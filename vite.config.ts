@@ -47,6 +47,9 @@ function cspMetaMatches(): Plugin {
   };
 }
 
+/** The emitted glue asset's file name (hashed). */
+const LITE_GLUE = /lipsurf_wasm_lite-[\w-]+\.js$/;
+
 /**
  * Minifies the first-load module's wasm-bindgen glue, which the page and the analysis worker
  * import by URL (`importLiteGlue` in web/ui/lipsurf.ts) and Vite therefore emits as an asset, as it is.
@@ -58,7 +61,7 @@ function minifyLiteGlue(): Plugin {
     apply: 'build',
     generateBundle(_options, bundle) {
       for (const file of Object.values(bundle)) {
-        if (file.type !== 'asset' || !/\/?lipsurf_wasm_lite-[\w-]+\.js$/.test(file.fileName)) continue;
+        if (file.type !== 'asset' || !LITE_GLUE.test(file.fileName)) continue;
         const source = typeof file.source === 'string' ? file.source : new TextDecoder().decode(file.source);
         const out = minifySync(file.fileName, source, { compress: true, mangle: true });
         if (out.errors.length > 0) throw new Error(`minifying ${file.fileName}: ${out.errors[0]!.message}`);
@@ -69,7 +72,7 @@ function minifyLiteGlue(): Plugin {
     transformIndexHtml: {
       order: 'post',
       handler(html, ctx) {
-        const glue = Object.keys(ctx.bundle ?? {}).find((name) => /lipsurf_wasm_lite-[\w-]+\.js$/.test(name));
+        const glue = Object.keys(ctx.bundle ?? {}).find((name) => LITE_GLUE.test(name));
         if (!glue || !ctx.path.endsWith('/index.html')) return html;
         return html.replace('</head>', `  <link rel="modulepreload" crossorigin href="/${glue}">\n  </head>`);
       },
