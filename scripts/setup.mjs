@@ -9,7 +9,7 @@
 // Uses only Node built-ins: it runs before node_modules exists.
 
 import { execFileSync, spawnSync } from 'node:child_process';
-import { existsSync, readFileSync, statSync } from 'node:fs';
+import { existsSync, readFileSync, statSync, statfsSync } from 'node:fs';
 import { homedir } from 'node:os';
 import { delimiter, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -142,8 +142,20 @@ function chromium(required) {
   say('chromium', `installed ${version() ?? ''}`);
 }
 
+/** A clean `npm test` writes about 2.5 GB (cargo's debug and release builds, two WASM builds). */
+const DISK_NEEDED_GB = 4;
+
+/** Says how much disk is free where the builds go, so a full disk is named before cargo fails on it. */
+function disk() {
+  const s = statfsSync(root);
+  const freeGb = (s.bavail * s.bsize) / 1e9;
+  const low = freeGb < DISK_NEEDED_GB;
+  say('disk', `${freeGb.toFixed(1)} GB free${low ? ` — LOW: a clean build and test run needs about ${DISK_NEEDED_GB} GB` : ''}`);
+}
+
 export async function setup({ browser = true } = {}) {
   withCargoBinOnPath();
+  disk();
   npmDeps();
   rustTarget();
   await wasmBindgen();

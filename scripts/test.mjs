@@ -58,9 +58,19 @@ const STEPS = [
   {
     name: 'fuzz-check',
     // The fuzz targets run on nightly (cargo fuzz), outside `npm test`; this keeps them
-    // building against the library's current API on stable.
-    title: 'cargo check --manifest-path fuzz/Cargo.toml --bins',
-    run: () => sh('cargo', ['check', '--manifest-path', 'fuzz/Cargo.toml', '--bins']),
+    // building against the library's current API on stable. Without libFuzzer's C++ (the
+    // `link` feature) and in the workspace's target directory, so it adds little to the disk.
+    title: 'cargo check --manifest-path fuzz/Cargo.toml --bins --no-default-features',
+    run: () =>
+      sh('cargo', [
+        'check',
+        '--manifest-path',
+        'fuzz/Cargo.toml',
+        '--bins',
+        '--no-default-features',
+        '--target-dir',
+        join(root, 'target', 'fuzz-check'),
+      ]),
   },
   {
     name: 'cargo-test',
@@ -105,6 +115,9 @@ function banner(text) {
 
 async function main() {
   withCargoBinOnPath();
+  // A test run rebuilds little between runs worth caching: incremental data would add ~0.8 GB
+  // to a clean clone's target/ and slow its first build.
+  process.env.CARGO_INCREMENTAL ??= '0';
   const fromIndex = process.argv.indexOf('--from');
   const from = fromIndex >= 0 ? process.argv[fromIndex + 1] : undefined;
   if (from !== undefined && !STEPS.some((s) => s.name === from)) {
