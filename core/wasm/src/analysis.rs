@@ -53,8 +53,8 @@ impl Analyzer {
     }
 
     /// The settings in effect, as JSON.
-    pub fn settings_json(&self) -> std::result::Result<String, JsError> {
-        crate::json::to_string(self.inner.settings()).map_err(|e| JsError::new(&e.to_string()))
+    pub fn settings_json(&self) -> String {
+        crate::flat::analysis_settings_json(self.inner.settings())
     }
 
     /// Analyse mono samples at `sample_rate_hz`.
@@ -291,7 +291,7 @@ fn pulse_column(analysis: &Analysis, field: impl Fn(&Pulse) -> f64) -> Vec<f64> 
 fn new_core_analyzer(settings_json: Option<&str>) -> Result<CoreAnalyzer> {
     let settings = match settings_json {
         None => AnalysisSettings::default(),
-        Some(text) => crate::json::from_str(text)
+        Some(text) => crate::flat::read_settings(text)
             .map_err(|e| Error::InvalidInput(format!("analysis settings are not valid: {e}")))?,
     };
     CoreAnalyzer::new(settings)

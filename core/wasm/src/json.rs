@@ -19,6 +19,12 @@ const MAX_DEPTH: usize = 128;
 
 /// Reads `text` as one JSON document of type `T`.
 pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, Error> {
+    T::deserialize(parse(text)?)
+}
+
+/// Reads `text` as one JSON document, without mapping it to a type (`flat.rs` maps settings
+/// without serde's visitors).
+pub(crate) fn parse(text: &str) -> Result<Value, Error> {
     let mut p = Parser { bytes: text.as_bytes(), pos: 0, depth: 0 };
     p.skip_ws();
     let value = p.value()?;
@@ -26,7 +32,7 @@ pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, Error> {
     if p.pos != p.bytes.len() {
         return Err(p.error("trailing characters"));
     }
-    T::deserialize(value)
+    Ok(value)
 }
 
 /// Writes `value` as compact JSON (non-finite numbers as `null`, as serde_json does).
@@ -38,7 +44,7 @@ pub fn to_string<T: Serialize + ?Sized>(value: &T) -> Result<String, Error> {
 
 /// A parsed JSON value; objects keep their members in document order.
 #[derive(Debug, Clone, PartialEq)]
-enum Value {
+pub(crate) enum Value {
     Null,
     Bool(bool),
     U64(u64),
@@ -450,7 +456,7 @@ impl<'de> de::Deserializer<'de> for Value {
 
 impl Value {
     /// "invalid type: string, expected a number" (the wording of serde's own messages).
-    fn invalid(&self, expected: &str) -> Error {
+    pub(crate) fn invalid(&self, expected: &str) -> Error {
         let found = match self {
             Value::Null => "null",
             Value::Bool(_) => "a boolean",
@@ -783,17 +789,6 @@ mod tests {
     use lipsurf_core::model::{ModelDoc, BUILTIN_MODEL_JSON};
     use lipsurf_core::timeline::TimelineSettings;
     use lipsurf_core::AnalysisSettings;
-
-    fn parse(text: &str) -> Result<Value, Error> {
-        let mut p = Parser { bytes: text.as_bytes(), pos: 0, depth: 0 };
-        p.skip_ws();
-        let v = p.value()?;
-        p.skip_ws();
-        if p.pos != text.len() {
-            return Err(p.error("trailing characters"));
-        }
-        Ok(v)
-    }
 
     #[test]
     fn the_builtin_model_reads_as_serde_json_reads_it() {

@@ -6,6 +6,7 @@
 //! Data crosses the boundary as typed arrays, never as one JS object per pulse or frame.
 
 mod analysis;
+mod flat;
 pub mod json;
 #[cfg(feature = "full")]
 mod live;

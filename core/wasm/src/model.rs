@@ -42,8 +42,8 @@ impl Model {
     }
 
     /// The analysis settings the model must be applied with, as the JSON `Analyzer` takes.
-    pub fn analysis_settings_json(&self) -> std::result::Result<String, JsError> {
-        crate::json::to_string(self.inner.analysis_settings()).map_err(|e| JsError::new(&e.to_string()))
+    pub fn analysis_settings_json(&self) -> String {
+        crate::flat::analysis_settings_json(self.inner.analysis_settings())
     }
 }
 
@@ -89,7 +89,7 @@ mod tests {
     #[test]
     fn settings_json_is_what_the_analyzer_reads() {
         let m = Model::builtin().unwrap_or_else(|_| panic!("built-in model"));
-        let json = m.analysis_settings_json().unwrap_or_else(|_| panic!("settings"));
+        let json = m.analysis_settings_json();
         let settings: lipsurf_core::AnalysisSettings = serde_json::from_str(&json).unwrap();
         assert_eq!(&settings, m.core().analysis_settings());
     }

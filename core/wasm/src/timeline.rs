@@ -12,8 +12,9 @@
 //! ```
 //!
 //! Settings are a `TimelineSettings` JSON document with any subset of its fields; unknown
-//! fields and out-of-range values are refused with a `JsError` naming them. Nothing here
-//! panics.
+//! fields and out-of-range values are refused with a `JsError` naming them. The first-load
+//! build reads the scalar fields only (`flat.rs`); the poses, the closure detector and the
+//! closure markers need the full build. Nothing here panics.
 
 #[cfg(feature = "full")]
 use lipsurf_core::export::cues::CueSettings;
@@ -65,7 +66,9 @@ impl Prediction {
     }
 }
 
-/// The settings `Animation.build` uses when given none, as JSON.
+/// The settings `Animation.build` uses when given none, as JSON (every field, the nested
+/// ones too: only in the full build).
+#[cfg(feature = "full")]
 #[wasm_bindgen]
 pub fn default_timeline_settings_json() -> String {
     crate::json::to_string(&TimelineSettings::default()).unwrap_or_default()
@@ -297,7 +300,7 @@ fn check_same_analysis(analysis: &AnalysisResult, prediction: &Prediction) -> Re
 fn parse_settings(settings_json: Option<&str>) -> Result<TimelineSettings> {
     match settings_json {
         None => Ok(TimelineSettings::default()),
-        Some(text) => crate::json::from_str(text)
+        Some(text) => crate::flat::read_settings(text)
             .map_err(|e| Error::InvalidInput(format!("timeline settings are not valid: {e}"))),
     }
 }
