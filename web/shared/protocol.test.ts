@@ -3,11 +3,14 @@ import { describe, it } from 'node:test';
 import {
   frameIndexAt,
   frameParamsInto,
+  mayReadInSlices,
   paramsAt,
   REPLY_TYPE,
   SEGMENT_KINDS,
   segmentCounts,
+  readsInSlices,
   segmentSeconds,
+  STREAM_MIN_S,
   transferablesOf,
   type AnalysisColumns,
   type TimelineColumns,
@@ -166,5 +169,24 @@ describe('replies', () => {
     assert.equal(frameParamsInto(t, 1, out), out);
     assert.deepEqual(out, { jaw: 0.75, flare: -0.75, edges: 0.25, corners: -0.5 });
     assert.deepEqual(frameParamsInto(t, 7, out), { jaw: 0, flare: 0, edges: 0, corners: 0 });
+  });
+});
+
+describe('mayReadInSlices', () => {
+  const header = { channels: 2, sampleRateHz: 44_100, bitsPerSample: 24 };
+  const frameBytes = 6;
+  it('is true for every file that readsInSlices reads in slices, the header counted as samples', () => {
+    for (const s of [STREAM_MIN_S - 1, STREAM_MIN_S + 0.01, 600, 3600]) {
+      const frames = Math.round(s * header.sampleRateHz);
+      const fileBytes = 44 + frames * frameBytes;
+      if (readsInSlices(fileBytes, frames, header.sampleRateHz)) assert.ok(mayReadInSlices(fileBytes, header), `${s} s`);
+    }
+  });
+  it('is false for a file whose bytes cannot hold more than STREAM_MIN_S, and without a header', () => {
+    const shortBytes = Math.floor(STREAM_MIN_S * header.sampleRateHz * frameBytes);
+    assert.equal(mayReadInSlices(shortBytes, header), false);
+    assert.equal(mayReadInSlices(shortBytes * 2, header), true);
+    assert.equal(mayReadInSlices(shortBytes * 2, null), false);
+    assert.equal(mayReadInSlices(shortBytes * 2, { ...header, channels: 0 }), false);
   });
 });

@@ -6,6 +6,8 @@
 // The worker keeps the loaded file's analysis, so `animate` with another model or other
 // settings re-runs only the stages it touches; `analyze` and `model-view` leave it alone.
 
+import type { WavHeader } from './audio.ts';
+
 /** Segment kinds in the order of the WASM facade's codes (0, 1, 2). */
 export const SEGMENT_KINDS = ['silence', 'voiced', 'unvoiced'] as const;
 export type SegmentKind = (typeof SEGMENT_KINDS)[number];
@@ -158,6 +160,16 @@ export const STREAM_MIN_BYTES = 2 ** 20;
 /** Whether a WAV file of `fileBytes` with `frames` samples at `sampleRateHz` is read in slices. */
 export function readsInSlices(fileBytes: number, frames: number, sampleRateHz: number): boolean {
   return fileBytes > STREAM_MIN_BYTES && sampleRateHz > 0 && frames / sampleRateHz > STREAM_MIN_S;
+}
+
+/**
+ * Whether a WAV file of `fileBytes` with the `fmt ` chunk `header` may be read in slices: the
+ * most frames its bytes hold at the header's sample size (every byte counted as a sample, so
+ * never fewer than the file has) last over `STREAM_MIN_S`. False: it is read whole.
+ */
+export function mayReadInSlices(fileBytes: number, header: WavHeader | null): boolean {
+  const frameBytes = header ? header.channels * Math.ceil(header.bitsPerSample / 8) : 0;
+  return header !== null && frameBytes > 0 && readsInSlices(fileBytes, fileBytes / frameBytes, header.sampleRateHz);
 }
 
 /** The audio of a request: WAV bytes (read by the core's WAV reader first) and/or decoded mono samples. */

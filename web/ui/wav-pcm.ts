@@ -18,7 +18,7 @@ export interface PcmWavLayout {
 }
 
 import { readWavHeader } from '../shared/audio.ts';
-import { readsInSlices } from '../shared/protocol.ts';
+import { mayReadInSlices, readsInSlices } from '../shared/protocol.ts';
 
 const WAVE_FORMAT_PCM = 1;
 const WAVE_FORMAT_IEEE_FLOAT = 3;
@@ -147,7 +147,5 @@ export async function readInSlicesByWorker(file: Blob): Promise<boolean> {
   const head = await file.slice(0, HEAD_BYTES).arrayBuffer();
   const layout = pcmWavLayout(head, file.size);
   if (layout) return readsInSlices(file.size, layout.frames, layout.sampleRateHz);
-  const header = readWavHeader(head);
-  const frameBytes = header ? header.channels * Math.ceil(header.bitsPerSample / 8) : 0;
-  return header !== null && frameBytes > 0 && readsInSlices(file.size, file.size / frameBytes, header.sampleRateHz);
+  return mayReadInSlices(file.size, readWavHeader(head));
 }

@@ -13,7 +13,8 @@
 //
 // Two builds of the facade: the first-load module (lipsurf_wasm_lite: WAV reading, analysis,
 // the built-in model, timelines, model views), which the page compiles at start-up, and the
-// full one (model files, exports, sprite sheets), fetched the first time a request needs it.
+// full one (model files, exports, sprite sheets, files over 2 minutes in slices or 20 in
+// blocks), fetched the first time a request needs it.
 // The worker then moves to the full module: it frees the first one's handles and rebuilds the
 // loaded file's stages from the samples or the Blob it keeps, so every handle comes from one instance.
 
@@ -36,8 +37,10 @@ import {
   type TimelineSettingsPatch,
   type ToWorker,
   type WaveformPeaks,
+  mayReadInSlices,
   readsInSlices,
 } from '../shared/protocol.ts';
+import { readWavHeader } from '../shared/audio.ts';
 import { modelViewColumns } from './model-view-columns.ts';
 
 declare const self: DedicatedWorkerGlobalScope;
@@ -263,6 +266,9 @@ async function wavBlobOf(blob: Blob): Promise<WavBlob | null> {
   // Files too small to be long are not even opened (this is the short clips' path).
   if (!readsInSlices(blob.size, Infinity, 1)) return null;
   const head = new Uint8Array(await blob.slice(0, HEAD_BYTES).arrayBuffer());
+  // The core's sliced reader is in the full module: only a file that may be long moves to it.
+  if (!mayReadInSlices(blob.size, readWavHeader(head.buffer))) return null;
+  await useFull();
   let stream;
   try {
     stream = new api.WavStream(head, blob.size);
@@ -283,7 +289,7 @@ async function wavBlobOf(blob: Blob): Promise<WavBlob | null> {
  * only opened here and read on each pass), else the browser's decoding, which is more lenient
  * (it reads what a truncated file holds).
  */
-async function inputOf(audio: AudioPayload): Promise<Input> {
+async function readInput(audio: AudioPayload): Promise<Input> {
   let wavReaderError = audio.wavReaderError ?? null;
   if (audio.wav && wavReaderError === null) {
     const t0 = performance.now();
@@ -306,6 +312,24 @@ async function inputOf(audio: AudioPayload): Promise<Input> {
   }
   if (audio.pcm) return { audio: { kind: 'pcm', pcm: audio.pcm }, source: 'browser-decoder', wavReaderError, readMs: 0 };
   throw new Error(wavReaderError ?? 'the request holds no audio');
+}
+
+/**
+ * The input of a request, on the full module when its analysis needs the block analysis (only
+ * there): before the request takes any handle, which a move frees.
+ */
+async function inputOf(audio: AudioPayload): Promise<Input> {
+  const input = await readInput(audio);
+  if (input.audio.kind === 'pcm' && inBlocks(input.audio.pcm)) await useFull();
+  return input;
+}
+
+/** Seconds of audio the core analyses whole (lipsurf_core::stream::DEFAULT_WHOLE_MAX_S). */
+const WHOLE_MAX_S = 1200;
+
+/** Whether the core analyses `pcm` in blocks; bad input is analysed whole and gets its messages. */
+function inBlocks(pcm: PcmAudio): boolean {
+  return pcm.sampleRateHz > 0 && pcm.samples.length > pcm.sampleRateHz * WHOLE_MAX_S;
 }
 
 /** Bytes of a long file read per slice (the next slice is read while this one is analysed). */
@@ -444,9 +468,7 @@ async function peaksOfBlob(wav: WavBlob, blockSamples: number): Promise<Waveform
  */
 function analyseInBlocks(pcm: PcmAudio, settingsJson: string, report: (fraction: number) => void): AnalysisResult | null {
   const n = pcm.samples.length;
-  // Under a minute is always analysed whole (the core's blocks start beyond 20 minutes by
-  // default); bad input then gets the whole analysis' own messages.
-  if (!(pcm.sampleRateHz > 0) || n <= pcm.sampleRateHz * 60) return null;
+  if (!inBlocks(pcm)) return null;
   const blocks = blockAnalyzer(settingsJson, pcm.sampleRateHz, n);
   try {
     if (blocks.passes !== 2) return null;

@@ -12,6 +12,7 @@
 //! the CLI's numbers for a WAV file reads it with this rather than with `decodeAudioData`.
 
 use lipsurf_core::analysis::Analyzer as CoreAnalyzer;
+#[cfg(feature = "full")]
 use lipsurf_core::stream::BlockAnalysis;
 use lipsurf_core::wav::MonoAudio;
 #[cfg(feature = "full")]
@@ -103,13 +104,16 @@ impl Analyzer {
 /// block per `push` — so WASM memory holds one block, not the file — twice when `passes` is 2
 /// (a scan, then the analysis), and reads the result from `finish`. Inputs of at most
 /// 20 minutes have `passes` 1: they are collected and analysed whole, as `Analyzer::analyze`
-/// does (callers holding such an input whole may as well use that).
+/// does (callers holding such an input whole may as well use that). Only in the full build:
+/// the page's first analysis of a file of up to 20 minutes never needs it.
+#[cfg(feature = "full")]
 #[wasm_bindgen]
 pub struct BlockAnalyzer {
     inner: CoreAnalyzer,
     blocks: Option<BlockAnalysis>,
 }
 
+#[cfg(feature = "full")]
 #[wasm_bindgen]
 impl BlockAnalyzer {
     /// `n_samples` mono samples at `sample_rate_hz` will follow; settings as for `Analyzer`.

@@ -16,9 +16,15 @@ mod surfaces;
 mod timeline;
 #[cfg(feature = "full")]
 mod train;
+#[cfg(feature = "full")]
 mod wav;
 
-pub use analysis::{decode_wav, AnalysisResult, Analyzer, BlockAnalyzer, DecodedWav};
+pub use analysis::{decode_wav, AnalysisResult, Analyzer, DecodedWav};
+// Long inputs (block analysis, sliced WAV reads) are the full build's: the page moves to it
+// before it reads such a file.
+#[cfg(feature = "full")]
+pub use analysis::BlockAnalyzer;
+#[cfg(feature = "full")]
 pub use wav::WavStream;
 
 use wasm_bindgen::JsError;
