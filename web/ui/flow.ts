@@ -3,7 +3,6 @@
 // the audio clock, the timeline settings and the exports. main.ts wires it to the views.
 
 import { UserFacingError, type OpenedAudio } from './decode.ts';
-import { download, recordVideo, sheetFramePx, stemOf } from './exports.ts';
 import {
   frameIndexAt,
   frameParamsInto,
@@ -420,6 +419,9 @@ export function mountFlow(options: FlowOptions): Flow {
 
   // ---- exports ----
   async function exportCurrent(format: string): Promise<void> {
+    if (!current) return;
+    // The export helpers are fetched on the first export (not first load).
+    const { download, recordVideo, sheetFramePx, stemOf } = await import('./exports.ts');
     if (!current) return;
     const e = engine;
     const stem = stemOf(current.fileName);
