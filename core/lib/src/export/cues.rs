@@ -28,7 +28,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::number::{into_string, push_fixed, push_u64, PushStr};
+use super::number::Text;
 use crate::timeline::Timeline;
 use crate::{Error, MouthParams, Result};
 
@@ -246,8 +246,8 @@ fn enforce_min_length(mut cues: Vec<MouthCue>, min_frames: usize) -> Vec<MouthCu
     cues
 }
 
-fn push_time(out: &mut Vec<u8>, frame: usize, fps: f64) {
-    push_fixed::<2>(out, frame as f64 / fps);
+fn push_time(out: &mut Text, frame: usize, fps: f64) {
+    out.fixed::<2>(frame as f64 / fps);
 }
 
 fn closed_shape(extended: ExtendedShapes) -> MouthShape {
@@ -256,7 +256,7 @@ fn closed_shape(extended: ExtendedShapes) -> MouthShape {
 
 /// Rhubarb TSV: `start<TAB>shape` per cue, then the end time with the closed mouth.
 pub fn rhubarb_tsv(cues: &[MouthCue], fps: f64, extended: ExtendedShapes) -> String {
-    let mut out = Vec::with_capacity(cues.len() * 8 + 16);
+    let mut out = Text::with_capacity(cues.len() * 8 + 16);
     for c in cues {
         push_time(&mut out, c.start_frame, fps);
         out.push(b'\t');
@@ -268,18 +268,18 @@ pub fn rhubarb_tsv(cues: &[MouthCue], fps: f64, extended: ExtendedShapes) -> Str
     out.push(b'\t');
     out.push_str(closed_shape(extended).letter());
     out.push(b'\n');
-    into_string(out)
+    out.into_string()
 }
 
-fn push_json_string(out: &mut Vec<u8>, s: &str) {
+fn push_json_string(out: &mut Text, s: &str) {
     out.push(b'"');
     for c in s.chars() {
         match c {
-            '"' => out.extend_from_slice(b"\\\""),
-            '\\' => out.extend_from_slice(b"\\\\"),
-            '\n' => out.extend_from_slice(b"\\n"),
-            '\r' => out.extend_from_slice(b"\\r"),
-            '\t' => out.extend_from_slice(b"\\t"),
+            '"' => out.bytes(b"\\\""),
+            '\\' => out.bytes(b"\\\\"),
+            '\n' => out.bytes(b"\\n"),
+            '\r' => out.bytes(b"\\r"),
+            '\t' => out.bytes(b"\\t"),
             c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
             c => out.push_str(c.encode_utf8(&mut [0; 4])),
         }
@@ -287,14 +287,14 @@ fn push_json_string(out: &mut Vec<u8>, s: &str) {
     out.push(b'"');
 }
 
-fn push_xml_text(out: &mut Vec<u8>, s: &str) {
+fn push_xml_text(out: &mut Text, s: &str) {
     for c in s.chars() {
         match c {
-            '&' => out.extend_from_slice(b"&amp;"),
-            '<' => out.extend_from_slice(b"&lt;"),
-            '>' => out.extend_from_slice(b"&gt;"),
-            '"' => out.extend_from_slice(b"&quot;"),
-            '\'' => out.extend_from_slice(b"&apos;"),
+            '&' => out.bytes(b"&amp;"),
+            '<' => out.bytes(b"&lt;"),
+            '>' => out.bytes(b"&gt;"),
+            '"' => out.bytes(b"&quot;"),
+            '\'' => out.bytes(b"&apos;"),
             c if (c as u32) < 0x20 && c != '\t' && c != '\n' && c != '\r' => {}
             c => out.push_str(c.encode_utf8(&mut [0; 4])),
         }
@@ -304,62 +304,62 @@ fn push_xml_text(out: &mut Vec<u8>, s: &str) {
 /// Rhubarb JSON: `metadata` (soundFile, duration) and `mouthCues` with start, end, value.
 pub fn rhubarb_json(cues: &[MouthCue], fps: f64, extended: ExtendedShapes, sound_file: &str) -> String {
     let cues = with_dummy_if_empty(cues, extended);
-    let mut out = Vec::with_capacity(cues.len() * 48 + 128);
-    out.extend_from_slice(b"{\n  \"metadata\": {\n    \"soundFile\": ");
+    let mut out = Text::with_capacity(cues.len() * 48 + 128);
+    out.bytes(b"{\n  \"metadata\": {\n    \"soundFile\": ");
     push_json_string(&mut out, sound_file);
-    out.extend_from_slice(b",\n    \"duration\": ");
+    out.bytes(b",\n    \"duration\": ");
     push_time(&mut out, cues.last().map_or(0, |c| c.end_frame), fps);
-    out.extend_from_slice(b"\n  },\n  \"mouthCues\": [\n");
+    out.bytes(b"\n  },\n  \"mouthCues\": [\n");
     for (i, c) in cues.iter().enumerate() {
-        out.extend_from_slice(b"    { \"start\": ");
+        out.bytes(b"    { \"start\": ");
         push_time(&mut out, c.start_frame, fps);
-        out.extend_from_slice(b", \"end\": ");
+        out.bytes(b", \"end\": ");
         push_time(&mut out, c.end_frame, fps);
-        out.extend_from_slice(b", \"value\": \"");
+        out.bytes(b", \"value\": \"");
         out.push_str(c.shape.letter());
         out.push_str(if i + 1 < cues.len() { "\" },\n" } else { "\" }\n" });
     }
-    out.extend_from_slice(b"  ]\n}\n");
-    into_string(out)
+    out.bytes(b"  ]\n}\n");
+    out.into_string()
 }
 
 /// Rhubarb XML: `<rhubarbResult>` with `<metadata>` and `<mouthCues>` of `<mouthCue start end>`.
 pub fn rhubarb_xml(cues: &[MouthCue], fps: f64, extended: ExtendedShapes, sound_file: &str) -> String {
     let cues = with_dummy_if_empty(cues, extended);
-    let mut out = Vec::with_capacity(cues.len() * 56 + 200);
+    let mut out = Text::with_capacity(cues.len() * 56 + 200);
     out.push_str(
         "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<rhubarbResult>\n  <metadata>\n    <soundFile>",
     );
     push_xml_text(&mut out, sound_file);
-    out.extend_from_slice(b"</soundFile>\n    <duration>");
+    out.bytes(b"</soundFile>\n    <duration>");
     push_time(&mut out, cues.last().map_or(0, |c| c.end_frame), fps);
-    out.extend_from_slice(b"</duration>\n  </metadata>\n  <mouthCues>\n");
+    out.bytes(b"</duration>\n  </metadata>\n  <mouthCues>\n");
     for c in &cues {
-        out.extend_from_slice(b"    <mouthCue start=\"");
+        out.bytes(b"    <mouthCue start=\"");
         push_time(&mut out, c.start_frame, fps);
-        out.extend_from_slice(b"\" end=\"");
+        out.bytes(b"\" end=\"");
         push_time(&mut out, c.end_frame, fps);
-        out.extend_from_slice(b"\">");
+        out.bytes(b"\">");
         out.push_str(c.shape.letter());
-        out.extend_from_slice(b"</mouthCue>\n");
+        out.bytes(b"</mouthCue>\n");
     }
-    out.extend_from_slice(b"  </mouthCues>\n</rhubarbResult>\n");
-    into_string(out)
+    out.bytes(b"  </mouthCues>\n</rhubarbResult>\n");
+    out.into_string()
 }
 
 /// Moho / OpenToonz switch data: `MohoSwitch1`, then `frame shape` per cue with frames
 /// counted from 1 at the timeline's frame rate, then the closed mouth at the end frame.
 pub fn moho_dat(cues: &[MouthCue], extended: ExtendedShapes, preston_blair: bool) -> String {
     let name = |s: MouthShape| if preston_blair { s.preston_blair() } else { s.letter() };
-    let mut out = Vec::with_capacity(cues.len() * 10 + 16);
-    out.extend_from_slice(b"MohoSwitch1\n");
+    let mut out = Text::with_capacity(cues.len() * 10 + 16);
+    out.bytes(b"MohoSwitch1\n");
     let mut last = 0;
     for c in cues {
         let frame = c.start_frame + 1;
         if frame == last {
             continue;
         }
-        push_u64(&mut out, frame as u64);
+        out.u64(frame as u64);
         out.push(b' ');
         out.push_str(name(c.shape));
         out.push(b'\n');
@@ -369,11 +369,11 @@ pub fn moho_dat(cues: &[MouthCue], extended: ExtendedShapes, preston_blair: bool
     if end == last {
         end += 1;
     }
-    push_u64(&mut out, end as u64);
+    out.u64(end as u64);
     out.push(b' ');
     out.push_str(name(closed_shape(extended)));
     out.push(b'\n');
-    into_string(out)
+    out.into_string()
 }
 
 /// Rhubarb never writes an empty cue list: a zero-length closed mouth stands in.

@@ -19,7 +19,7 @@ mod number;
 use std::str::FromStr;
 
 use cues::{moho_dat, mouth_cues, rhubarb_json, rhubarb_tsv, rhubarb_xml, CueSettings};
-use number::{into_string, push_fixed, push_trimmed, push_u64, PushStr};
+use number::Text;
 
 use crate::timeline::{ClosureSource, Timeline};
 use crate::{Analysis, Error, MouthParams, Result, SegmentKind};
@@ -125,36 +125,36 @@ pub fn export(format: ExportFormat, input: &ExportInput) -> Result<String> {
 
 /// CSV with header `t_s,jaw,flare,edges,corners`: times to the microsecond, values to 1e-4.
 pub fn timeline_csv(timeline: &Timeline) -> String {
-    let mut out = Vec::with_capacity(timeline.frames.len() * 40 + 32);
-    out.extend_from_slice(b"t_s,jaw,flare,edges,corners\n");
+    let mut out = Text::with_capacity(timeline.frames.len() * 40 + 32);
+    out.bytes(b"t_s,jaw,flare,edges,corners\n");
     for f in &timeline.frames {
-        push_fixed::<6>(&mut out, f.t_s);
+        out.fixed::<6>(f.t_s);
         for v in f.params.to_array() {
             out.push(b',');
-            push_fixed::<4>(&mut out, f64::from(v));
+            out.fixed::<4>(f64::from(v));
         }
         out.push(b'\n');
     }
-    into_string(out)
+    out.into_string()
 }
 
-fn key(out: &mut Vec<u8>, name: &str) {
+fn key(out: &mut Text, name: &str) {
     out.push(b'"');
     out.push_str(name);
-    out.extend_from_slice(b"\":");
+    out.bytes(b"\":");
 }
 
 /// `,"jaw":…,"flare":…,"edges":…,"corners":…` (keys as constant byte strings: this
 /// runs for every pulse and frame).
-fn push_params(out: &mut Vec<u8>, p: MouthParams) {
-    out.extend_from_slice(b",\"jaw\":");
-    push_trimmed::<4>(out, f64::from(p.jaw));
-    out.extend_from_slice(b",\"flare\":");
-    push_trimmed::<4>(out, f64::from(p.flare));
-    out.extend_from_slice(b",\"edges\":");
-    push_trimmed::<4>(out, f64::from(p.edges));
-    out.extend_from_slice(b",\"corners\":");
-    push_trimmed::<4>(out, f64::from(p.corners));
+fn push_params(out: &mut Text, p: MouthParams) {
+    out.bytes(b",\"jaw\":");
+    out.trimmed::<4>(f64::from(p.jaw));
+    out.bytes(b",\"flare\":");
+    out.trimmed::<4>(f64::from(p.flare));
+    out.bytes(b",\"edges\":");
+    out.trimmed::<4>(f64::from(p.edges));
+    out.bytes(b",\"corners\":");
+    out.trimmed::<4>(f64::from(p.corners));
 }
 
 /// The lipsurf-timeline JSON document (one record per line). Without a timeline it is
@@ -176,22 +176,22 @@ pub fn timeline_json(
     }
     let frames = timeline.map_or(0, |t| t.frames.len());
     let mut out =
-        Vec::with_capacity(256 + analysis.segments.len() * 64 + analysis.pulses.len() * 170 + frames * 80);
-    out.extend_from_slice(b"{\n");
-    out.extend_from_slice(b"\"format\":\"lipsurf-timeline\",\n\"version\":1,\n");
+        Text::with_capacity(256 + analysis.segments.len() * 64 + analysis.pulses.len() * 170 + frames * 80);
+    out.bytes(b"{\n");
+    out.bytes(b"\"format\":\"lipsurf-timeline\",\n\"version\":1,\n");
     key(&mut out, "sample_rate_hz");
-    push_u64(&mut out, u64::from(analysis.sample_rate_hz));
-    out.extend_from_slice(b",\n");
+    out.u64(u64::from(analysis.sample_rate_hz));
+    out.bytes(b",\n");
     key(&mut out, "duration_s");
-    push_trimmed::<6>(&mut out, analysis.duration_s);
-    out.extend_from_slice(b",\n\"segments\":[");
+    out.trimmed::<6>(analysis.duration_s);
+    out.bytes(b",\n\"segments\":[");
     for (i, s) in analysis.segments.iter().enumerate() {
         out.push_str(if i == 0 { "\n  {" } else { ",\n  {" });
         key(&mut out, "start_s");
-        push_trimmed::<6>(&mut out, s.start_s);
+        out.trimmed::<6>(s.start_s);
         out.push(b',');
         key(&mut out, "end_s");
-        push_trimmed::<6>(&mut out, s.end_s);
+        out.trimmed::<6>(s.end_s);
         out.push(b',');
         key(&mut out, "kind");
         out.push_str(match s.kind {
@@ -200,43 +200,43 @@ pub fn timeline_json(
             SegmentKind::Unvoiced => "\"unvoiced\"}",
         });
     }
-    out.extend_from_slice(b"\n],\n\"pulses\":[");
+    out.bytes(b"\n],\n\"pulses\":[");
     for (i, p) in analysis.pulses.iter().enumerate() {
-        out.extend_from_slice(if i == 0 { b"\n  {\"t_s\":" } else { b",\n  {\"t_s\":" });
-        push_trimmed::<6>(&mut out, p.t_s);
-        out.extend_from_slice(b",\"period_s\":");
-        push_trimmed::<6>(&mut out, p.period_s);
-        out.extend_from_slice(b",\"f0_hz\":");
-        push_trimmed::<3>(&mut out, p.f0_hz);
-        out.extend_from_slice(b",\"mean_khz\":");
-        push_trimmed::<6>(&mut out, p.mean_khz);
-        out.extend_from_slice(b",\"variance_khz2\":");
-        push_trimmed::<6>(&mut out, p.variance_khz2);
+        out.bytes(if i == 0 { b"\n  {\"t_s\":" } else { b",\n  {\"t_s\":" });
+        out.trimmed::<6>(p.t_s);
+        out.bytes(b",\"period_s\":");
+        out.trimmed::<6>(p.period_s);
+        out.bytes(b",\"f0_hz\":");
+        out.trimmed::<3>(p.f0_hz);
+        out.bytes(b",\"mean_khz\":");
+        out.trimmed::<6>(p.mean_khz);
+        out.bytes(b",\"variance_khz2\":");
+        out.trimmed::<6>(p.variance_khz2);
         if let Some(params) = pulse_params {
             push_params(&mut out, params[i]);
         }
         out.push(b'}');
     }
-    out.extend_from_slice(b"\n]");
+    out.bytes(b"\n]");
     if let Some(t) = timeline {
-        out.extend_from_slice(b",\n");
+        out.bytes(b",\n");
         key(&mut out, "fps");
-        push_trimmed::<6>(&mut out, t.fps);
-        out.extend_from_slice(b",\n\"frames\":[");
+        out.trimmed::<6>(t.fps);
+        out.bytes(b",\n\"frames\":[");
         for (i, f) in t.frames.iter().enumerate() {
-            out.extend_from_slice(if i == 0 { b"\n  {\"t_s\":" } else { b",\n  {\"t_s\":" });
-            push_trimmed::<6>(&mut out, f.t_s);
+            out.bytes(if i == 0 { b"\n  {\"t_s\":" } else { b",\n  {\"t_s\":" });
+            out.trimmed::<6>(f.t_s);
             push_params(&mut out, f.params);
             out.push(b'}');
         }
-        out.extend_from_slice(b"\n],\n\"closures\":[");
+        out.bytes(b"\n],\n\"closures\":[");
         for (i, c) in t.closures.iter().enumerate() {
             out.push_str(if i == 0 { "\n  {" } else { ",\n  {" });
             key(&mut out, "start_s");
-            push_trimmed::<6>(&mut out, c.start_s);
+            out.trimmed::<6>(c.start_s);
             out.push(b',');
             key(&mut out, "end_s");
-            push_trimmed::<6>(&mut out, c.end_s);
+            out.trimmed::<6>(c.end_s);
             out.push(b',');
             key(&mut out, "source");
             out.push_str(match c.source {
@@ -244,8 +244,8 @@ pub fn timeline_json(
                 ClosureSource::Detected => "\"detected\"}",
             });
         }
-        out.extend_from_slice(b"\n]");
+        out.bytes(b"\n]");
     }
-    out.extend_from_slice(b"\n}\n");
-    Ok(into_string(out))
+    out.bytes(b"\n}\n");
+    Ok(out.into_string())
 }

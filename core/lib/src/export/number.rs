@@ -1,20 +1,168 @@
-//! Fast decimal formatting for the text exports: integer arithmetic into a stack buffer,
-//! appended to a byte buffer in one copy, so writing a 10-minute timeline stays within
-//! a few milliseconds. The writers assemble ASCII bytes and turn them into a `String`
-//! once at the end.
+//! Fast decimal formatting for the text exports: integer arithmetic, digits written at
+//! fixed places straight into the output buffer ([`Text`]), so writing a 10-minute
+//! timeline stays within a few milliseconds. The writers assemble ASCII bytes and turn
+//! them into a `String` once at the end.
 
-/// Append `x` rounded to `decimals` places, always with exactly that many decimals
-/// (`0.50`, `12.00`). Negative zero prints as zero; non-finite values print as 0 (the
-/// exports never hold them; this keeps the output parseable regardless).
-/// `D` is a constant so the divisions by 10^D compile to multiplications.
-pub(crate) fn push_fixed<const D: usize>(out: &mut Vec<u8>, x: f64) {
-    push_decimal::<D>(out, x, false);
+use std::mem::MaybeUninit;
+
+/// Text assembled by the export writers: the first `len` bytes of a byte buffer's
+/// allocation, written in place into its spare capacity.
+///
+/// Numbers are written without touching the vector's own length: each gets a fixed 32
+/// bytes of room (checked against the capacity, which only changes when the estimate
+/// falls short), its digits go straight into place and `len` moves on by the text's
+/// length. Inlined into a writer's loop, `len` stays in a register, so one number does
+/// not wait for the previous one's length to be stored and read back, and the room is
+/// never zeroed first (that was a tenth of the JSON export).
+///
+/// Invariant: every byte below `len` has been written; `buf.len() <= len` (the vector's
+/// length catches up only when it grows and at the end).
+pub(crate) struct Text {
+    buf: Vec<u8>,
+    len: usize,
 }
 
-/// Append `x` rounded to at most `decimals` places, without trailing zeros (`0.5`,
-/// `12`, `0.0333`): the shortest text that reads back to the rounded value.
-pub(crate) fn push_trimmed<const D: usize>(out: &mut Vec<u8>, x: f64) {
-    push_decimal::<D>(out, x, true);
+/// Room every number gets: a sign, 19 digits, a point and decimals fit in 21 bytes.
+const NUMBER_ROOM: usize = 32;
+
+impl Text {
+    /// Empty text; `capacity` bytes are allocated at once (an estimate of the length).
+    pub(crate) fn with_capacity(capacity: usize) -> Self {
+        Text { buf: Vec::with_capacity(capacity), len: 0 }
+    }
+
+    /// `n` writable bytes right after the text.
+    #[inline(always)]
+    fn room(&mut self, n: usize) -> &mut [MaybeUninit<u8>] {
+        if self.buf.capacity() < self.len + n {
+            self.grow(n);
+        }
+        let at = self.len - self.buf.len();
+        &mut self.buf.spare_capacity_mut()[at..at + n]
+    }
+
+    /// At least `n` more bytes of capacity (doubling, so growth stays amortised).
+    #[cold]
+    #[inline(never)]
+    fn grow(&mut self, n: usize) {
+        // SAFETY: every byte below `len` has been written (the type's invariant) and
+        // `len` is within the capacity, which `room` checked before each write.
+        unsafe { self.buf.set_len(self.len) };
+        self.buf.reserve(n.max(self.buf.capacity()));
+    }
+
+    #[inline(always)]
+    pub(crate) fn bytes(&mut self, b: &[u8]) {
+        self.room(b.len()).write_copy_of_slice(b);
+        self.len += b.len();
+    }
+
+    #[inline(always)]
+    pub(crate) fn push(&mut self, b: u8) {
+        self.room(1)[0].write(b);
+        self.len += 1;
+    }
+
+    #[inline(always)]
+    pub(crate) fn push_str(&mut self, s: &str) {
+        self.bytes(s.as_bytes());
+    }
+
+    /// Append `x` rounded to `D` decimals, always with exactly that many (`0.50`, `12.00`).
+    /// Negative zero prints as zero; non-finite values print as 0 (the exports never hold
+    /// them; this keeps the output parseable regardless).
+    #[inline(always)]
+    pub(crate) fn fixed<const D: usize>(&mut self, x: f64) {
+        self.decimal::<D>(x, false);
+    }
+
+    /// Append `x` rounded to at most `D` decimals, without trailing zeros (`0.5`, `12`,
+    /// `0.0333`): the shortest text that reads back to the rounded value.
+    #[inline(always)]
+    pub(crate) fn trimmed<const D: usize>(&mut self, x: f64) {
+        self.decimal::<D>(x, true);
+    }
+
+    /// Append a non-negative integer.
+    pub(crate) fn u64(&mut self, v: u64) {
+        let n = digits(v);
+        write_integer(self.room(n), n, v);
+        self.len += n;
+    }
+
+    /// `D` is a constant, so the divisions by powers of ten compile to multiplications.
+    #[inline(always)]
+    fn decimal<const D: usize>(&mut self, x: f64, trim: bool) {
+        const { assert!(D <= 9, "at most nine decimals") };
+        let x = if x.is_finite() { x } else { 0.0 };
+        // Round half away from zero. `as u64` truncates, so adding 0.5 to the magnitude
+        // rounds without a call into libm.
+        let magnitude = x.abs() * POW10[D] as f64 + 0.5;
+        if magnitude >= 4.0e18 {
+            return self.large(x, D);
+        }
+        // Below 4e18, so the signed conversion (one instruction) is exact.
+        let scaled = magnitude as i64 as u64;
+        let int = scaled / POW10[D];
+        // Below 10^9, so 32-bit arithmetic suffices for the fraction.
+        let frac = (scaled % POW10[D]) as u32;
+        // Trailing zeros of the fraction without a loop: it ends in k zeros exactly when
+        // 10^k divides it, so the count is the number of k in 1..=D that do (D for 0);
+        // divisibility by a constant is a multiply and a compare. Nine in ten measured
+        // values end in a nonzero digit, which one test answers; inlined, each field has
+        // its own branch, so a field that always ends in zeros is predicted as well.
+        let places = if !trim || !frac.is_multiple_of(10) {
+            D
+        } else {
+            D - (1..=D).filter(|&k| frac.is_multiple_of(POW10[k] as u32)).count()
+        };
+        // Sign, integer, point and all D decimals at fixed places, then `len` moves on by
+        // the text's length (dropping the trimmed zeros, and the point when no decimal is
+        // left): no loop over digits whose trip count varies, no copy.
+        let negative = scaled != 0 && x < 0.0;
+        let int_end = usize::from(negative) + digits(int);
+        let len = int_end + if places > 0 { places + 1 } else { 0 };
+        let buf = self.room(NUMBER_ROOM);
+        // Every byte the text's length covers is written: the sign place (a digit
+        // overwrites it when there is no sign), the integer, the point, all D decimals.
+        buf[0].write(b'-');
+        write_integer(buf, int_end, int);
+        buf[int_end].write(b'.');
+        let decimals = &mut buf[int_end + 1..int_end + 1 + D];
+        let mut f = frac;
+        let mut i = D;
+        while i >= 2 {
+            // Unrolled: D is a constant.
+            let d = (f % 100) as usize * 2;
+            f /= 100;
+            i -= 2;
+            decimals[i..i + 2].write_copy_of_slice(&PAIRS[d..d + 2]);
+        }
+        if i == 1 {
+            decimals[0].write(b'0' + f as u8);
+        }
+        self.len += len;
+    }
+
+    /// Magnitudes far outside anything an export holds: correct rather than fast.
+    #[cold]
+    #[inline(never)]
+    fn large(&mut self, x: f64, decimals: usize) {
+        self.push_str(&format!("{:.*}", decimals, x));
+    }
+
+    /// The assembled output as text. Every writer pushes ASCII or whole UTF-8 strings
+    /// (the only ways in are [`Text::push_str`], byte-string literals and the digit
+    /// writers here), so the bytes are valid UTF-8 by construction. Checking 8 MB again
+    /// cost a tenth of the JSON export; debug builds (and so the tests) still check.
+    pub(crate) fn into_string(self) -> String {
+        let mut buf = self.buf;
+        // SAFETY: every byte below `len` has been written, within the capacity.
+        unsafe { buf.set_len(self.len) };
+        debug_assert!(std::str::from_utf8(&buf).is_ok(), "exports assemble valid UTF-8");
+        // SAFETY: see above — every byte comes from a `&str` or is ASCII.
+        unsafe { String::from_utf8_unchecked(buf) }
+    }
 }
 
 const POW10: [u64; 10] =
@@ -26,66 +174,6 @@ const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
 4041424344454647484950515253545556575859\
 6061626364656667686970717273747576777879\
 8081828384858687888990919293949596979899";
-
-fn push_decimal<const D: usize>(out: &mut Vec<u8>, x: f64, trim: bool) {
-    const { assert!(D <= 9, "at most nine decimals") };
-    let decimals = D;
-    let x = if x.is_finite() { x } else { 0.0 };
-    // Round half away from zero. `as u64` truncates, so adding 0.5 to the magnitude
-    // rounds without a call into libm.
-    let magnitude = x.abs() * POW10[decimals] as f64 + 0.5;
-    if magnitude >= 4.0e18 {
-        // Far outside anything an export holds; keep it correct rather than fast.
-        out.extend_from_slice(format!("{:.*}", decimals, x).as_bytes());
-        return;
-    }
-    // Below 4e18, so the signed conversion (one instruction) is exact.
-    let scaled = magnitude as i64 as u64;
-    let int = scaled / POW10[decimals];
-    // Below 10^9, so 32-bit arithmetic suffices for the fraction.
-    let mut frac = (scaled % POW10[decimals]) as u32;
-    let mut places = decimals;
-    if trim {
-        if frac == 0 {
-            places = 0;
-        } else {
-            while frac.rem_euclid(10) == 0 {
-                frac /= 10;
-                places -= 1;
-            }
-        }
-    }
-    // Grow the output by a fixed 32 zero bytes (one vector store), write the digits
-    // straight into place right to left, then cut to the text's length: no stack
-    // buffer, no variable-length copy, no store-forwarding stall.
-    let negative = scaled != 0 && x < 0.0;
-    let len = usize::from(negative) + digits(int) + if places > 0 { places + 1 } else { 0 };
-    let start = out.len();
-    out.extend_from_slice(&[0u8; 32]);
-    let buf = &mut out[start..start + len];
-    let mut i = len;
-    let mut left = places;
-    while left >= 2 {
-        let d = (frac % 100) as usize * 2;
-        frac /= 100;
-        i -= 2;
-        buf[i..i + 2].copy_from_slice(&PAIRS[d..d + 2]);
-        left -= 2;
-    }
-    if left == 1 {
-        i -= 1;
-        buf[i] = b'0' + (frac % 10) as u8;
-    }
-    if places > 0 {
-        i -= 1;
-        buf[i] = b'.';
-    }
-    i = write_integer(buf, i, int);
-    if negative {
-        buf[i - 1] = b'-';
-    }
-    out.truncate(start + len);
-}
 
 /// Decimal digits of `v` (at least one). Export values are mostly below 1000, so those
 /// are answered first.
@@ -114,50 +202,22 @@ const POW10_U64: [u64; 19] = {
 };
 
 /// Write `v` ending just before `buf[end]`; returns where it starts.
-fn write_integer(buf: &mut [u8], mut end: usize, mut v: u64) -> usize {
+fn write_integer(buf: &mut [MaybeUninit<u8>], mut end: usize, mut v: u64) -> usize {
     while v >= 100 {
         let d = (v % 100) as usize * 2;
         v /= 100;
         end -= 2;
-        buf[end..end + 2].copy_from_slice(&PAIRS[d..d + 2]);
+        buf[end..end + 2].write_copy_of_slice(&PAIRS[d..d + 2]);
     }
     if v >= 10 {
         let d = v as usize * 2;
         end -= 2;
-        buf[end..end + 2].copy_from_slice(&PAIRS[d..d + 2]);
+        buf[end..end + 2].write_copy_of_slice(&PAIRS[d..d + 2]);
     } else {
         end -= 1;
-        buf[end] = b'0' + v as u8;
+        buf[end].write(b'0' + v as u8);
     }
     end
-}
-
-/// Append a non-negative integer.
-pub(crate) fn push_u64(out: &mut Vec<u8>, v: u64) {
-    let mut buf = [0u8; 20];
-    let i = write_integer(&mut buf, 20, v);
-    out.extend_from_slice(&buf[i..]);
-}
-
-/// `push_str` for the byte buffers the writers assemble.
-pub(crate) trait PushStr {
-    fn push_str(&mut self, s: &str);
-}
-
-impl PushStr for Vec<u8> {
-    fn push_str(&mut self, s: &str) {
-        self.extend_from_slice(s.as_bytes());
-    }
-}
-
-/// The assembled output as text. Every writer pushes ASCII or whole UTF-8 strings (the
-/// only ways in are [`PushStr::push_str`], byte-string literals and the digit writers
-/// here), so the bytes are valid UTF-8 by construction. Checking 8 MB again cost a tenth
-/// of the JSON export; debug builds (and so the tests) still check.
-pub(crate) fn into_string(buf: Vec<u8>) -> String {
-    debug_assert!(std::str::from_utf8(&buf).is_ok(), "exports assemble valid UTF-8");
-    // SAFETY: see above — every byte comes from a `&str` or is ASCII.
-    unsafe { String::from_utf8_unchecked(buf) }
 }
 
 #[cfg(test)]
@@ -165,29 +225,39 @@ mod tests {
     use super::*;
 
     fn fixed(x: f64, d: u32) -> String {
-        let mut s = Vec::new();
+        let mut s = Text::with_capacity(0);
         match d {
-            0 => push_fixed::<0>(&mut s, x),
-            2 => push_fixed::<2>(&mut s, x),
-            4 => push_fixed::<4>(&mut s, x),
-            6 => push_fixed::<6>(&mut s, x),
-            8 => push_fixed::<8>(&mut s, x),
+            0 => s.fixed::<0>(x),
+            1 => s.fixed::<1>(x),
+            2 => s.fixed::<2>(x),
+            3 => s.fixed::<3>(x),
+            4 => s.fixed::<4>(x),
+            5 => s.fixed::<5>(x),
+            6 => s.fixed::<6>(x),
+            7 => s.fixed::<7>(x),
+            8 => s.fixed::<8>(x),
+            9 => s.fixed::<9>(x),
             _ => unreachable!("test decimals"),
         }
-        into_string(s)
+        s.into_string()
     }
 
     fn trimmed(x: f64, d: u32) -> String {
-        let mut s = Vec::new();
+        let mut s = Text::with_capacity(0);
         match d {
-            0 => push_trimmed::<0>(&mut s, x),
-            2 => push_trimmed::<2>(&mut s, x),
-            4 => push_trimmed::<4>(&mut s, x),
-            6 => push_trimmed::<6>(&mut s, x),
-            8 => push_trimmed::<8>(&mut s, x),
+            0 => s.trimmed::<0>(x),
+            1 => s.trimmed::<1>(x),
+            2 => s.trimmed::<2>(x),
+            3 => s.trimmed::<3>(x),
+            4 => s.trimmed::<4>(x),
+            5 => s.trimmed::<5>(x),
+            6 => s.trimmed::<6>(x),
+            7 => s.trimmed::<7>(x),
+            8 => s.trimmed::<8>(x),
+            9 => s.trimmed::<9>(x),
             _ => unreachable!("test decimals"),
         }
-        into_string(s)
+        s.into_string()
     }
 
     #[test]
@@ -210,6 +280,52 @@ mod tests {
         }
     }
 
+    /// `fixed` text without its trailing zeros (and point), "-0" as "0": what trimming means.
+    fn trim_reference(fixed: &str) -> String {
+        let t = if fixed.contains('.') { fixed.trim_end_matches('0').trim_end_matches('.') } else { fixed };
+        if t == "-0" {
+            "0".into()
+        } else {
+            t.into()
+        }
+    }
+
+    #[test]
+    fn every_place_count_matches_std_over_many_values() {
+        // Random magnitudes from 1e-10 to 1e7, both signs, and values that end in zeros
+        // at every place (k / 10^j), for 0 to 9 decimals.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..20_000 {
+            let r = next();
+            let unit = (r >> 11) as f64 / (1u64 << 53) as f64;
+            let sign = if r & 1 == 0 { 1.0 } else { -1.0 };
+            let x = match r % 3 {
+                0 => sign * 10f64.powf(17.0 * unit - 10.0),
+                1 => sign * (next() % 100_000) as f64 / 10f64.powi((next() % 10) as i32),
+                _ => sign * unit * 1000.0,
+            };
+            for d in 0..=9u32 {
+                // The documented rounding (half away from zero, at 10^d), then the digits
+                // by the standard library's integer formatting.
+                let p = 10u64.pow(d);
+                let scaled = (x.abs() * p as f64 + 0.5).trunc() as u64;
+                let (int, frac) = (scaled / p, scaled % p);
+                let digits =
+                    if d == 0 { format!("{int}") } else { format!("{int}.{frac:0w$}", w = d as usize) };
+                let want = if scaled == 0 || x >= 0.0 { digits } else { format!("-{digits}") };
+                let got = fixed(x, d);
+                assert_eq!(got, want, "{x:e} to {d} places");
+                assert_eq!(trimmed(x, d), trim_reference(&got), "{x:e} to at most {d} places");
+            }
+        }
+    }
+
     #[test]
     fn trims_trailing_zeros() {
         assert_eq!(trimmed(0.5, 4), "0.5");
@@ -220,9 +336,9 @@ mod tests {
         assert_eq!(fixed(-1.0, 2), "-1.00");
         assert_eq!(fixed(1e300, 2).len(), 304);
         for v in [0u64, 7, 10, 99, 100, 12345, u64::MAX] {
-            let mut b = Vec::new();
-            push_u64(&mut b, v);
-            assert_eq!(into_string(b), v.to_string());
+            let mut b = Text::with_capacity(0);
+            b.u64(v);
+            assert_eq!(b.into_string(), v.to_string());
         }
     }
 }
