@@ -34,9 +34,14 @@ const finalWasm = wasmPath('lipsurf_wasm');
 
 // Features every current browser has; rustc emits them for wasm32 by default (simd128 via
 // .cargo/config.toml), and wasm-opt must be told it may keep and use them. -Oz instead of -O3
-// saves under 1 % of the gzipped module: the size is decided by rustc's output.
+// saves 0.5 % of the gzipped first-load module (1.4 KB) but costs some 6 % of the analysis'
+// CPU time: the size is decided by rustc's output. --low-memory-unused lets wasm-opt fold
+// constant offsets into loads and stores (-0.8 KB gzipped, no slower): rustc links wasm32
+// modules with the stack first (the low KiB is the far end of the 1 MiB stack) and no address
+// comes near 4 GiB, where such a fold would change where a wrapped sum points.
 const WASM_OPT_FLAGS = [
   '-O3',
+  '--low-memory-unused',
   '--enable-simd',
   '--enable-bulk-memory',
   '--enable-nontrapping-float-to-int',
