@@ -12,7 +12,8 @@
 //! Each pass of radix `r` reads a sequence of length `len` at stride `stride` and writes
 //! its `r` sub-transforms interleaved (the Stockham ordering), so no bit-reversal pass is
 //! needed: `y[q + stride·(r·p + u)] = ω_len^(p·u) · Σ_t x[q + stride·(p + t·len/r)] · ω_r^(t·u)`.
-//! Passes alternate between the buffer and the scratch; an odd count ends with one copy.
+//! The passes work on split complex numbers (see [`StockhamFft::process`]) and alternate
+//! between the scratch and the buffer's memory; the result is interleaved back at the end.
 
 use rustfft::num_complex::Complex;
 use rustfft::FftDirection;
@@ -127,156 +128,99 @@ impl StockhamFft {
 
     /// Transforms `buf` (length `len()`) in place, unnormalised, using `scratch`
     /// (at least `scratch_len()` long).
+    ///
+    /// The passes run on split complex numbers (real parts in one array, imaginary parts in
+    /// another): each butterfly row is then plain float arrays that the compiler vectorises
+    /// (four lanes of simd128 in the browser), where interleaved `re, im` pairs stay scalar.
+    /// The input is split into the scratch, the passes alternate between the scratch and
+    /// the buffer's own memory, and the result is interleaved back.
     pub fn process(&self, buf: &mut [C], scratch: &mut [C]) {
         let n = self.n;
         assert!(buf.len() == n && scratch.len() >= n, "FFT buffer lengths");
-        let scratch = &mut scratch[..n];
         // The kernels are the forward transform's; the inverse is conj(FFT(conj(x))).
-        if !self.forward {
-            buf.iter_mut().for_each(|z| z.im = -z.im);
+        let sign = if self.forward { 1.0 } else { -1.0 };
+        let a = as_floats(&mut scratch[..n]);
+        {
+            let (ar, ai) = a.split_at_mut(n);
+            for ((r, i), z) in ar.iter_mut().zip(ai.iter_mut()).zip(buf.iter()) {
+                (*r, *i) = (z.re, sign * z.im);
+            }
         }
-        let mut in_buf = true;
+        let b = as_floats(buf);
+        let mut in_a = true;
         let mut roots_at = 0;
         for pass in &self.passes {
-            let (x, y): (&[C], &mut [C]) =
-                if in_buf { (&*buf, &mut *scratch) } else { (&*scratch, &mut *buf) };
+            let (x, y): (&[f32], &mut [f32]) = if in_a { (&*a, &mut *b) } else { (&*b, &mut *a) };
+            let (x, y) = (x.split_at(n), y.split_at_mut(n));
             match pass.radix {
-                4 => self.radix4(pass, x, y),
-                8 => self.radix8(pass, x, y),
-                2 => self.radix2(pass, x, y),
-                3 => self.radix3(pass, x, y),
+                4 => self.pass(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3)),
+                8 => self.pass(pass, x, y, dft8),
+                2 => self.pass(pass, x, y, |[a0, a1]| [a0 + a1, a0 - a1]),
+                3 => self.pass(pass, x, y, dft3),
                 r => {
                     self.generic(pass, &self.roots[roots_at..roots_at + r], x, y);
                     roots_at += r;
                 }
             }
-            in_buf = !in_buf;
+            in_a = !in_a;
         }
-        if !in_buf {
-            buf.copy_from_slice(scratch);
+        if !in_a {
+            a.copy_from_slice(b); // the result is in the buffer's memory, still split
         }
-        if !self.forward {
-            buf.iter_mut().for_each(|z| z.im = -z.im);
-        }
-    }
-
-    fn radix2(&self, pass: &Pass, x: &[C], y: &mut [C]) {
-        let (m, s) = (pass.len / 2, pass.stride);
-        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + m];
-        for (p, &w) in tw.iter().enumerate() {
-            let (x0, x1) = (&x[s * p..s * p + s], &x[s * (p + m)..s * (p + m) + s]);
-            let (y01, _) = y[s * 2 * p..].split_at_mut(2 * s);
-            let (y0, y1) = y01.split_at_mut(s);
-            for q in 0..s {
-                let (a, b) = (x0[q], x1[q]);
-                y0[q] = a + b;
-                y1[q] = (a - b) * w;
-            }
+        let (ar, ai) = a.split_at(n);
+        for ((z, &r), &i) in buf.iter_mut().zip(ar).zip(ai) {
+            *z = C::new(r, sign * i);
         }
     }
 
-    /// Radix 4 (ω_4 = −i). Row p = 0 has unit twiddles.
-    fn radix4(&self, pass: &Pass, x: &[C], y: &mut [C]) {
-        let (m, s) = (pass.len / 4, pass.stride);
-        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + 3 * m];
+    /// One pass of radix `R` with the butterfly `dft` (ω_R-sums of its `R` inputs), from the
+    /// split sequence `x` (real, imaginary) to `y`.
+    // Not inlined: as a function's own arguments the four slices are known not to alias,
+    // which lets the compiler vectorise the loop over q.
+    #[inline(never)]
+    fn pass<const R: usize>(
+        &self,
+        pass: &Pass,
+        (xr, xi): (&[f32], &[f32]),
+        (yr, yi): (&mut [f32], &mut [f32]),
+        dft: impl Fn([C; R]) -> [C; R],
+    ) {
+        let (m, s) = (pass.len / R, pass.stride);
+        let n = pass.len * s;
+        // Every index below is < n: input q + s·(p + t·m) and output q + s·(R·p + u), with
+        // q < s, p < m, t and u < R, and s·R·m = n. Checked once here instead of per access.
+        assert!(R * m == pass.len && xr.len() == n && xi.len() == n && yr.len() == n && yi.len() == n);
+        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + (R - 1) * m];
         for p in 0..m {
-            let x0 = &x[s * p..s * p + s];
-            let x1 = &x[s * (p + m)..s * (p + m) + s];
-            let x2 = &x[s * (p + 2 * m)..s * (p + 2 * m) + s];
-            let x3 = &x[s * (p + 3 * m)..s * (p + 3 * m) + s];
-            let out = &mut y[s * 4 * p..s * 4 * p + 4 * s];
-            let (y01, y23) = out.split_at_mut(2 * s);
-            let (y0, y1) = y01.split_at_mut(s);
-            let (y2, y3) = y23.split_at_mut(s);
-            let butterfly = |q: usize| dft4(x0[q], x1[q], x2[q], x3[q]);
-            if p == 0 {
-                for q in 0..s {
-                    [y0[q], y1[q], y2[q], y3[q]] = butterfly(q);
-                }
-            } else {
-                let (w1, w2, w3) = (tw[3 * p], tw[3 * p + 1], tw[3 * p + 2]);
-                for q in 0..s {
-                    let [c0, c1, c2, c3] = butterfly(q);
-                    y0[q] = c0;
-                    y1[q] = c1 * w1;
-                    y2[q] = c2 * w2;
-                    y3[q] = c3 * w3;
-                }
-            }
-        }
-    }
-
-    /// Radix 8: two radix-4 butterflies (even and odd inputs) joined by ω_8^u.
-    fn radix8(&self, pass: &Pass, x: &[C], y: &mut [C]) {
-        let (m, s) = (pass.len / 8, pass.stride);
-        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + 7 * m];
-        let h = std::f32::consts::FRAC_1_SQRT_2;
-        for p in 0..m {
-            let input = |t: usize| &x[s * (p + t * m)..s * (p + t * m) + s];
-            let xs = [input(0), input(1), input(2), input(3), input(4), input(5), input(6), input(7)];
-            let out = &mut y[s * 8 * p..s * 8 * p + 8 * s];
+            let w = &tw[(R - 1) * p..(R - 1) * (p + 1)];
             for q in 0..s {
-                let a = |t: usize| xs[t][q];
-                let e = dft4(a(0), a(2), a(4), a(6));
-                let o = dft4(a(1), a(3), a(5), a(7));
-                // ω_8^u·o_u for u = 1, 2, 3 (ω_8 = (1 − i)/√2).
-                let o1 = rot_quarter(o[1]);
-                let o1 = C::new((o[1].re + o1.re) * h, (o[1].im + o1.im) * h);
-                let o2 = rot_quarter(o[2]);
-                let o3 = rot_quarter(o[3]);
-                let o3 = C::new((o3.re - o[3].re) * h, (o3.im - o[3].im) * h);
-                let c = [
-                    e[0] + o[0],
-                    e[1] + o1,
-                    e[2] + o2,
-                    e[3] + o3,
-                    e[0] - o[0],
-                    e[1] - o1,
-                    e[2] - o2,
-                    e[3] - o3,
-                ];
-                out[q] = c[0];
-                if p == 0 {
-                    for u in 1..8 {
-                        out[q + s * u] = c[u];
-                    }
-                } else {
-                    for u in 1..8 {
-                        out[q + s * u] = c[u] * tw[7 * p + u - 1];
+                // SAFETY: in bounds by the assertion above (see the index ranges there).
+                let c = dft(std::array::from_fn(|t| unsafe {
+                    let i = q + s * (p + t * m);
+                    C::new(*xr.get_unchecked(i), *xi.get_unchecked(i))
+                }));
+                for u in 0..R {
+                    // Row 0's twiddles (and every u = 0) are 1.
+                    let v = if u == 0 || p == 0 { c[u] } else { c[u] * w[u - 1] };
+                    let o = q + s * (R * p + u);
+                    // SAFETY: as above.
+                    unsafe {
+                        *yr.get_unchecked_mut(o) = v.re;
+                        *yi.get_unchecked_mut(o) = v.im;
                     }
                 }
             }
         }
     }
 
-    fn radix3(&self, pass: &Pass, x: &[C], y: &mut [C]) {
-        let (m, s) = (pass.len / 3, pass.stride);
-        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + 2 * m];
-        // ω_3 = −1/2 − i·√3/2.
-        let h = -0.866_025_4_f32;
-        for p in 0..m {
-            let (w1, w2) = (tw[2 * p], tw[2 * p + 1]);
-            let x0 = &x[s * p..s * p + s];
-            let x1 = &x[s * (p + m)..s * (p + m) + s];
-            let x2 = &x[s * (p + 2 * m)..s * (p + 2 * m) + s];
-            let out = &mut y[s * 3 * p..s * 3 * p + 3 * s];
-            let (y0, y12) = out.split_at_mut(s);
-            let (y1, y2) = y12.split_at_mut(s);
-            for q in 0..s {
-                let (a0, a1, a2) = (x0[q], x1[q], x2[q]);
-                let sum = a1 + a2;
-                let t = a0 - sum * 0.5;
-                let d = (a1 - a2) * h;
-                let u = C::new(-d.im, d.re); // i·h·(a1 − a2)
-                y0[q] = a0 + sum;
-                y1[q] = (t + u) * w1;
-                y2[q] = (t - u) * w2;
-            }
-        }
-    }
-
-    /// Any radix, by its direct DFT (only for prime factors above 3).
-    fn generic(&self, pass: &Pass, roots: &[C], x: &[C], y: &mut [C]) {
+    /// A pass of any radix: direct O(r²) butterflies with the table `roots` (ω_r^k).
+    fn generic(
+        &self,
+        pass: &Pass,
+        roots: &[C],
+        (xr, xi): (&[f32], &[f32]),
+        (yr, yi): (&mut [f32], &mut [f32]),
+    ) {
         let (r, m, s) = (pass.radix, pass.len / pass.radix, pass.stride);
         let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + (r - 1) * m];
         for p in 0..m {
@@ -284,14 +228,49 @@ impl StockhamFft {
                 for u in 0..r {
                     let mut acc = C::new(0.0, 0.0);
                     for t in 0..r {
-                        acc += x[q + s * (p + t * m)] * roots[(t * u) % r];
+                        let i = q + s * (p + t * m);
+                        acc += C::new(xr[i], xi[i]) * roots[(t * u) % r];
                     }
                     let w = if u == 0 { C::new(1.0, 0.0) } else { tw[(r - 1) * p + u - 1] };
-                    y[q + s * (r * p + u)] = acc * w;
+                    let v = acc * w;
+                    let o = q + s * (r * p + u);
+                    (yr[o], yi[o]) = (v.re, v.im);
                 }
             }
         }
     }
+}
+
+/// `n` complex numbers as their `2n` floats.
+fn as_floats(z: &mut [C]) -> &mut [f32] {
+    // SAFETY: num_complex::Complex<f32> is #[repr(C)] { re: f32, im: f32 }: two floats, no
+    // padding, the alignment of f32; the view borrows `z` mutably for its whole life.
+    unsafe { std::slice::from_raw_parts_mut(z.as_mut_ptr().cast::<f32>(), 2 * z.len()) }
+}
+
+/// The 8-point DFT as two 4-point ones (even and odd inputs) and the ω_8 rotations.
+#[inline(always)]
+fn dft8(a: [C; 8]) -> [C; 8] {
+    let h = std::f32::consts::FRAC_1_SQRT_2;
+    let e = dft4(a[0], a[2], a[4], a[6]);
+    let o = dft4(a[1], a[3], a[5], a[7]);
+    let o1 = rot_quarter(o[1]);
+    let o1 = C::new((o[1].re + o1.re) * h, (o[1].im + o1.im) * h); // ω_8 · o[1]
+    let o2 = rot_quarter(o[2]); // ω_8² · o[2]
+    let o3 = rot_quarter(o[3]);
+    let o3 = C::new((o3.re - o[3].re) * h, (o3.im - o[3].im) * h); // ω_8³ · o[3]
+    [e[0] + o[0], e[1] + o1, e[2] + o2, e[3] + o3, e[0] - o[0], e[1] - o1, e[2] - o2, e[3] - o3]
+}
+
+/// The 3-point DFT.
+#[inline(always)]
+fn dft3([a0, a1, a2]: [C; 3]) -> [C; 3] {
+    let h = -0.866_025_4_f32; // −sin(2π/3)
+    let sum = a1 + a2;
+    let t = a0 - sum * 0.5;
+    let d = (a1 - a2) * h;
+    let u = C::new(-d.im, d.re); // i·h·(a1 − a2)
+    [a0 + sum, t + u, t - u]
 }
 
 #[cfg(test)]
@@ -356,7 +335,7 @@ mod tests {
             let x = signal(n);
             let mut ours = x.clone();
             let fft = StockhamFft::new(n, FftDirection::Forward);
-            fft.process(&mut ours, &mut vec![C::new(0.0, 0.0); n]);
+            fft.process(&mut ours, &mut vec![C::new(0.0, 0.0); fft.scratch_len()]);
             let mut theirs = x.clone();
             rustfft::FftPlanner::<f32>::new().plan_fft_forward(n).process(&mut theirs);
             let peak = theirs.iter().map(|z| z.norm()).fold(0.0f32, f32::max);
