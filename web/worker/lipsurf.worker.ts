@@ -41,6 +41,8 @@ import {
   readsInSlices,
 } from '../shared/protocol.ts';
 import { readWavHeader } from '../shared/audio.ts';
+import { syntheticVowel } from '../shared/synthetic.ts';
+import { monoWav } from '../shared/wav.ts';
 import { modelViewColumns } from './model-view-columns.ts';
 
 declare const self: DedicatedWorkerGlobalScope;
@@ -97,7 +99,10 @@ const ready = new Promise<WebAssembly.Module | null>((resolve) => {
     api = lite as unknown as typeof Full;
   });
 ready.then(
-  () => post({ type: 'ready' }),
+  () => {
+    post({ type: 'ready' });
+    queue = queue.then(warmUp);
+  },
   (e: unknown) =>
     post({
       type: 'error',
@@ -693,6 +698,42 @@ async function handle(message: ToWorker): Promise<void> {
     }
     default:
       assertNever(message);
+  }
+}
+
+/** The warm-up's input: a synthetic 'aa' at the rate most dialogue files have. */
+const WARM_RATE_HZ = 44_100;
+/**
+ * Long enough for the analysis' hot functions to be marked for optimisation while it runs;
+ * their optimised code serves their next call (a file's). Measured in Node on the lite module,
+ * first analysis of the 60 s file: 151 ms with no warm-up, 88 ms after 2 s, 54–69 ms after 4 s.
+ */
+const WARM_SECONDS = 4;
+
+/**
+ * Runs a file's stages once on a synthetic vowel right after start-up, queued like a request:
+ * the WAV reader, the analysis, the built-in model's prediction and the timeline. The browser
+ * compiles WebAssembly functions in tiers (a quick baseline compile on first call, optimised
+ * code once they have run for a while), so without this the page's first file paid for it:
+ * on the 60 s bench file its analysis took 198 ms against 86 ms for later ones (load 5 on 2
+ * cores). The results are thrown away; the analyser and the built-in model stay cached for
+ * the first file.
+ */
+function warmUp(): void {
+  try {
+    const wav = monoWav(syntheticVowel([730, 1090, 2440], WARM_SECONDS, WARM_RATE_HZ), WARM_RATE_HZ, 'pcm16');
+    const decoded = api.decode_wav(new Uint8Array(wav));
+    const samples = decoded.samples();
+    decoded.free();
+    const m = modelFor(null);
+    const result = analyzerFor(m.analysisSettings).analyze_with_progress(samples, WARM_RATE_HZ, () => undefined);
+    const prediction = api.Prediction.predict(result, m.model);
+    api.Animation.build(result, prediction, '{}').free();
+    prediction.free();
+    result.free();
+  } catch (e) {
+    // What ran is compiled all the same; a file's own request reports any real failure.
+    console.warn(`analysis worker warm-up: ${messageOf(e)}`);
   }
 }
 

@@ -17,6 +17,7 @@ import init, {
 } from '../pkg/lipsurf_wasm.js';
 import type { CaptureBlock, CaptureReturn, CaptureStats } from '../shared/capture-ring.ts';
 import type { ModelViewColumns } from '../shared/protocol.ts';
+import { syntheticVowel } from '../shared/synthetic.ts';
 import { modelViewColumns } from './model-view-columns.ts';
 import {
   LIVE_FIELDS,
@@ -60,26 +61,6 @@ const WARM_VOWELS: [string, number, number, number][] = [
 ];
 const WARM_RATE_HZ = 48_000;
 
-/** `seconds` of a synthetic vowel: a 120 Hz pulse train through three formant resonators. */
-function syntheticVowel(formants: number[], seconds: number): Float32Array {
-  const n = Math.round(seconds * WARM_RATE_HZ);
-  let x = new Float32Array(n);
-  const period = WARM_RATE_HZ / 120;
-  for (let t = 0; t < n; t += period) x[Math.floor(t)] = 1;
-  for (const f of formants) {
-    const r = Math.exp((-Math.PI * 90) / WARM_RATE_HZ);
-    const a1 = 2 * r * Math.cos((2 * Math.PI * f) / WARM_RATE_HZ);
-    const a2 = -r * r;
-    const y = new Float32Array(n);
-    for (let i = 0; i < n; i++) y[i] = x[i]! + a1 * (y[i - 1] ?? 0) + a2 * (y[i - 2] ?? 0);
-    x = y;
-  }
-  let peak = 0;
-  for (const v of x) peak = Math.max(peak, Math.abs(v));
-  for (let i = 0; i < n; i++) x[i] = (0.3 * x[i]!) / peak;
-  return x;
-}
-
 /**
  * Runs the live pipeline and a whole training once on synthetic vowels, right after start-up
  * while the page waits for the speaker: the browser compiles WebAssembly functions on their
@@ -97,7 +78,7 @@ function warmUp(): void {
   const warmTrainer = new Trainer('warm-up');
   try {
     for (const [sound, ...formants] of WARM_VOWELS) {
-      const x = syntheticVowel(formants, 0.8);
+      const x = syntheticVowel(formants, 0.8, WARM_RATE_HZ);
       if (sound === 'aa') for (let i = 0; i + 128 <= x.length; i += 128) live.push(x.subarray(i, i + 128), rows, mouth);
       warmTrainer.add_take(sound, x, WARM_RATE_HZ, 'warm-up').free();
     }

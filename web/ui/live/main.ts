@@ -12,7 +12,7 @@ import { saveTake } from '../take-store.ts';
 import { MIC_MESSAGES, MicError, Microphone } from '../voice/mic.ts';
 import { VoiceClient } from '../voice/client.ts';
 import { showLevel, TailOverlay } from '../voice/plane.ts';
-import { floatWav } from '../voice/wav.ts';
+import { floatWav } from '../../shared/wav.ts';
 import { mountMomentPlane } from '../views/mount.ts';
 import { PARAMS, TRACK_COLOR } from '../views/colors.ts';
 import { LIVE_FIELDS, LIVE_ROW } from '../../shared/voice-protocol.ts';

@@ -7,7 +7,7 @@ import { MouthCanvas } from '../lipsurf.ts';
 import { MIC_MESSAGES, MicError, Microphone } from '../voice/mic.ts';
 import { VoiceClient } from '../voice/client.ts';
 import { SOUND_IDS, TailOverlay, robustStats, showLevel, takesView, type PlanePoints } from '../voice/plane.ts';
-import { floatWav } from '../voice/wav.ts';
+import { floatWav } from '../../shared/wav.ts';
 import { mountHeatMap, mountMomentPlane } from '../views/mount.ts';
 import { PARAMS, SOUND_WORDS, TRACK_COLOR, soundColor } from '../views/colors.ts';
 import { LIVE_FIELDS, LIVE_ROW, type TakeSummary, type TrainReportJson } from '../../shared/voice-protocol.ts';
