@@ -235,6 +235,10 @@ async function main() {
         `analysis ${ms(flow.analysis_ms)} (target ≤ 60 ms), timeline ${ms(flow.timeline_ms)}, transfer ${ms(flow.transfer_ms)}, ` +
         `first paint at ${ms(flow.drop_to_first_paint_ms)}`,
     ]);
+    rows.push([
+      "  the page's first drop",
+      `ready ${ms(flow.first_drop_ready_ms)}, analysis ${ms(flow.first_drop_analysis_ms)} (after the worker's start-up warm-up; not in the medians)`,
+    ]);
   }
   // Main-thread CPU per display frame (from a trace: it does not grow with the machine's load).
   const cpuPerFrame = (p) =>
