@@ -105,8 +105,8 @@ test('bad samples come back from the facade as errors, and the module stays usab
       ),
     };
   });
-  expect(outcomes.nan).toContain('sample 500 is not a finite number');
-  expect(outcomes.inf).toContain('sample 1 is not a finite number');
+  expect(outcomes.nan).toContain('sample 500 (at 0.031 s) is not a finite number');
+  expect(outcomes.inf).toContain('sample 1 (at 0.000 s) is not a finite number');
   expect(outcomes.empty).toContain('no samples');
   expect(outcomes.zeroRate).toContain('0 Hz');
   expect(outcomes.notWav).toContain('not a readable WAV file');

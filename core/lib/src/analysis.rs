@@ -452,7 +452,8 @@ pub(crate) fn validate_block(samples: &[f32], offset: usize, sample_rate_hz: u32
     // Beyond non-finite samples, finite ones near f32::MAX are refused too (found by
     // fuzzing: they overflow frame energies to inf and spectral centroids to NaN).
     const CHUNK: usize = 256;
-    let unusable = |v: &f32| v.is_nan() || v.abs() > MAX_ABS_SAMPLE;
+    // `|`, not `||`: no branch per sample, so the fold vectorises.
+    let unusable = |v: &f32| v.is_nan() | (v.abs() > MAX_ABS_SAMPLE);
     let bad_chunk = samples.chunks(CHUNK).position(|c| c.iter().fold(false, |bad, v| bad | unusable(v)));
     if let Some(k) =
         bad_chunk.and_then(|c| samples[c * CHUNK..].iter().position(unusable).map(|i| c * CHUNK + i))

@@ -302,16 +302,16 @@ fn new_core_analyzer(settings_json: Option<&str>) -> Result<CoreAnalyzer> {
 }
 
 /// Checks made at the boundary, before the core sees the samples: whatever JS hands over,
-/// the facade answers with an error rather than trusting every later stage to cope.
+/// the facade answers with an error rather than trusting every later stage to cope. The
+/// samples themselves (NaN, infinities, absurd magnitudes) are the core's first check
+/// (`analysis::validate`), one vectorised pass that names the sample and its time; a second
+/// scan here cost the browser ~5 % of the analysis.
 fn check_input(samples: &[f32], sample_rate_hz: u32) -> Result<()> {
     if sample_rate_hz == 0 {
         return Err(Error::InvalidInput("the sample rate is 0 Hz".into()));
     }
     if samples.is_empty() {
         return Err(Error::InvalidInput("there are no samples".into()));
-    }
-    if let Some(i) = samples.iter().position(|s| !s.is_finite()) {
-        return Err(Error::InvalidInput(format!("sample {i} is not a finite number ({})", samples[i])));
     }
     Ok(())
 }
@@ -403,12 +403,17 @@ mod tests {
     fn bad_input_is_refused_before_the_core() {
         assert!(matches!(check_input(&[0.0; 4], 0), Err(Error::InvalidInput(_))));
         assert!(matches!(check_input(&[], 16_000), Err(Error::InvalidInput(_))));
-        let Err(Error::InvalidInput(m)) = check_input(&[0.0, f32::NAN], 16_000) else {
-            panic!("NaN accepted");
-        };
-        assert!(m.contains("sample 1"), "{m}");
-        assert!(check_input(&[0.0, f32::INFINITY], 16_000).is_err());
         assert!(check_input(&[0.0, 0.5, -0.5], 16_000).is_ok());
+        // Bad samples are the core's to refuse, through the same call.
+        let mut core = new_core_analyzer(None).unwrap();
+        for bad in [f32::NAN, f32::INFINITY, -f32::INFINITY, 1e30] {
+            let samples = [0.0, 0.1, bad, 0.0];
+            let Err(Error::InvalidInput(m)) = analyze_checked(&mut core, &samples, 16_000, &mut |_| true)
+            else {
+                panic!("{bad} accepted");
+            };
+            assert!(m.contains("sample 2 (at 0.000 s)"), "{m}");
+        }
     }
 
     #[test]
