@@ -15,9 +15,15 @@
 //! 0.7 of its guide σ (0.08) and falls off steeply after it, so the wander votes together
 //! while the closest clusters' short sounds still stand; with a Gaussian weight (σ 0.05)
 //! the median was 0.039; the hold filter's guide of 0.03 (0.02 before) took it from 0.029
-//! to 0.023. Measured: median 0.023 (raw 0.22, before the robust hold 0.049); a voice's
-//! own trained model reaches 0.022 (second test; 0.019 with the older settings when
-//! trained on magnitude moments, before trained models moved to power moments).
+//! to 0.023. The robust hold's guide is now the running median over ±2 frames (at 30
+//! fps) of the frames' mean moments (`GUIDE_MEDIAN_S` in timeline/mod.rs): wander runs
+//! shorter than that window take the held sound's moments and vote with it, while steps
+//! of the moments pass. Measured: median 0.0189 (0.023 without the guide median; raw
+//! 0.22, before the robust hold 0.049); a voice's own trained model 0.0199 (0.022
+//! without). Both meet the 0.02 at the median, narrowly for own models; the 90th
+//! percentiles stay near 0.14–0.17 (takes whose moments sit between clusters for most
+//! of the vowel). A mean over a longer reach (0.1 s instead of 0.05) reached 0.019 too
+//! but lost 150 ms sounds at 24 fps; a longer guide median (0.1 s) loses 200 ms sounds.
 
 use std::path::{Path, PathBuf};
 
@@ -119,25 +125,22 @@ fn smoothing_steadies_held_vowels_of_real_analyses() {
         medians.push(median);
     }
     // What the timeline achieves on this model, as measured (raw 0.22, median + Gaussian
-    // 0.10, + hold 0.049, default 0.023); the 0.02 is not met with the built-in
-    // model (see the file's comment). Guard against regressions.
+    // 0.10, + hold 0.049, default 0.0189): the 0.02 at the median of the takes.
     assert!(medians[3] <= 0.2 * medians[0], "smoothing removes less than expected: {medians:?}");
     assert!(medians[2] <= 0.6 * medians[1], "the hold filter no longer helps: {medians:?}");
     assert!(medians[3] <= 0.55 * medians[2], "the robust hold no longer helps: {medians:?}");
-    assert!(medians[3] <= 0.025, "held vowels jitter more than before: {medians:?}");
+    assert!(medians[3] <= 0.02, "held vowels jitter more than the issue's 0.02: {medians:?}");
 }
 
 /// The same measurement with each voice's own trained model (trained on its sustained take
-/// at pitch 50 / speed 150 and both words; measured on the other two sustained takes): its
-/// clusters do not overlap the way the pooled built-in clusters do, so a held vowel stays
-/// on its sound's flat part more of the time. Measured with the default training settings
-/// (power moments): median 0.022 against the built-in model's 0.023 on the same takes. The
-/// issue's figure (RMS frame-to-frame change at most 0.02 at 30 fps) is not met: with
-/// magnitude moments the same models reached 0.019 (earlier timeline settings), but classified 83.8 % of takes instead
-/// of 89.2 %, and the robust hold's guide is tuned on magnitude moments. Guarded against
-/// regressions here.
+/// at pitch 50 / speed 150 and both words; measured on the other two sustained takes).
+/// Measured with the default training settings (power moments): median 0.0199 against
+/// the built-in model's 0.0189 on the same takes. Before the robust hold's guide median
+/// own models jittered less (0.022 against 0.023): their clusters do not overlap the way
+/// the pooled built-in clusters do; the guide median helps the pooled clusters' wander
+/// more, so the order flipped and the test now guards each figure instead.
 #[test]
-fn own_trained_models_jitter_less_than_the_builtin() {
+fn own_trained_models_hold_vowels_steady() {
     let settings = TrainSettings::default();
     let mut analyzer = Analyzer::new(settings.analysis.clone()).unwrap();
     let builtin = Model::builtin().expect("built-in model");
@@ -189,6 +192,9 @@ fn own_trained_models_jitter_less_than_the_builtin() {
         quantile(&mut own, 0.9),
         quantile(&mut pooled, 0.9)
     );
-    assert!(own_median < pooled_median, "a voice's own model no longer jitters less than the built-in");
-    assert!(own_median <= 0.023, "held vowels jitter more with their own model: {own_median:.4} (was 0.022)");
+    assert!(own_median <= 0.02, "held vowels jitter more with their own model: {own_median:.4} (was 0.0199)");
+    assert!(
+        pooled_median <= 0.02,
+        "held vowels jitter more with the built-in model: {pooled_median:.4} (was 0.0189)"
+    );
 }

@@ -20,7 +20,8 @@
 //! 3. **Smoothing** (zero phase): a weighted median over
 //!    [`TimelineSettings::median_hold_s`] that drops the runs in which a held sound's
 //!    values flip to a neighbouring sound's pose (the median passes a lasting change
-//!    unchanged), then a *hold filter* that averages the mouth over
+//!    unchanged; its guide moments are themselves a running median over frames, so a
+//!    short wander of the moments votes with the held sound), then a *hold filter* that averages the mouth over
 //!    [`TimelineSettings::hold_s`] while the sound holds (a bilateral filter guided by
 //!    the pulses' spectral moments: frames whose moments differ are not mixed, so a
 //!    change of sound stays sharp), then a short Gaussian over the utterance's frames
@@ -59,6 +60,17 @@ pub const MAX_FPS: f64 = 120.0;
 /// Largest number of frames one timeline may hold (about 23 hours at 120 fps), so a
 /// corrupt duration gives an error instead of exhausting memory.
 pub const MAX_FRAMES: usize = 10_000_000;
+
+/// Reach (seconds either side) of a running median over frames of the moments that guide
+/// the robust hold's weighted median (see `smooth::median_guides`): runs of a held vowel's
+/// moments wandering towards a neighbouring sound, shorter than about this, vote with the
+/// held sound. Used where it spans at least two frames either side (from 22.5 fps). On the
+/// espeak voices' held vowels at 30 fps it took the RMS frame-to-frame change from 0.023
+/// to 0.019 (built-in model) and from 0.022 to 0.020 (own models), while 200 ms sounds
+/// between the closest clusters reach 91 % at 24 and 30 fps instead of 81–82 %. Longer
+/// reaches (0.1 s) lose 200 ms sounds. A constant rather than a setting for now: the
+/// WASM facade lists every setting field (core/wasm/src/flat.rs).
+const GUIDE_MEDIAN_S: f64 = 0.067;
 
 /// Range of each mouth parameter, in [`crate::PARAM_NAMES`] order. Jaw is an opening
 /// (0 = teeth together, 1 = wide open); flare, edges and corners are signed
@@ -605,13 +617,19 @@ fn place_spans(spans: Vec<Span>, knots: &[Knot], settings: &TimelineSettings) ->
             let guided = settings.hold_s > 0.0 || settings.median_hold_s > 0.0;
             let held = if guided && !span_knots.is_empty() {
                 let guides = smooth::frame_guides(&span_knots_guides(&span_knots), first, last, fps);
+                // Under two frames either side (below 22.5 fps at the default), a median of
+                // three frames spans 250 ms or more: longer than the short sounds the
+                // robust hold must keep, so the guides are used as they are.
+                let radius = (GUIDE_MEDIAN_S * fps).round() as usize;
+                let median_guides =
+                    if radius >= 2 { smooth::median_guides(&guides, radius) } else { guides.clone() };
                 // The median weighs every frame below 30 fps and otherwise only frames
                 // 15–30 per second apart: a score of votes in its window are as steady
                 // as all, and its cost stays that of 30 fps at any frame rate.
                 let stride = ((fps / 15.0).floor() as usize).max(1);
                 let robust = smooth::median_hold(
                     &box_poses,
-                    &guides,
+                    &median_guides,
                     settings.median_hold_s * fps,
                     settings.median_hold_guide,
                     stride,

@@ -160,6 +160,38 @@ pub(crate) fn frame_guides(
         .collect()
 }
 
+/// Per frame with moments, the component-wise median of the moments of the frames within
+/// `radius` frames that have them (frames without stay without): the guide of the robust
+/// hold. A held vowel's moments wander part-way to a neighbouring cluster for 50–250 ms;
+/// in the mean moments of 50 ms a run of that wander looks like a sound of its own and
+/// the median over frames keeps it. The median of the guides takes the shorter runs back
+/// to the held sound's moments, so they vote with it, while a step of the moments (a real
+/// change, or a short sound longer than the median's window) passes unchanged — a mean
+/// over a longer reach instead blurs the step and a 150 ms sound lost its votes.
+pub(crate) fn median_guides(guides: &[Option<[f32; 2]>], radius: usize) -> Vec<Option<[f32; 2]>> {
+    if radius == 0 {
+        return guides.to_vec();
+    }
+    let n = guides.len();
+    let mut a = Vec::with_capacity(2 * radius + 1);
+    let mut b = Vec::with_capacity(2 * radius + 1);
+    (0..n)
+        .map(|i| {
+            guides[i]?;
+            a.clear();
+            b.clear();
+            for g in guides[i.saturating_sub(radius)..(i + radius + 1).min(n)].iter().flatten() {
+                a.push(g[0]);
+                b.push(g[1]);
+            }
+            let m = a.len() / 2;
+            let x = *a.select_nth_unstable_by(m, f32::total_cmp).1;
+            let y = *b.select_nth_unstable_by(m, f32::total_cmp).1;
+            Some([x, y])
+        })
+        .collect()
+}
+
 /// Largest number of frames one [`median_hold`] window weighs.
 const MEDIAN_HOLD_MAX: usize = 63;
 
@@ -435,6 +467,20 @@ fn fast_exp(x: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn guide_median_drops_short_runs_and_keeps_steps() {
+        let a = Some([1.0, 1.0]);
+        let b = Some([1.2, 0.9]);
+        // A step, a two-frame run inside a held sound, and a frame without moments.
+        let g = vec![a, a, a, a, a, b, b, b, b, b, b, a, a, b, b, a, a, a, None, a, a];
+        let m = median_guides(&g, 2);
+        assert_eq!(&m[..5], &g[..5], "before the step");
+        assert_eq!(&m[5..11], &g[5..11], "a step passes unchanged");
+        assert!(m[13..15].iter().all(|x| *x == a), "a run of two frames takes the held moments");
+        assert_eq!(m[18], None, "frames without moments stay without");
+        assert_eq!(median_guides(&g, 0), g);
+    }
 
     #[test]
     fn small_medians_match_sorting() {
