@@ -11,6 +11,13 @@
 //! (22.1 ms before the robust hold kept its windows sorted as they slide), timeline +
 //! rhubarb-json + csv 11.5 ms (23.9), timeline + lipsurf json with the 64 148 pulses
 //! 20.3 ms (35.4), of which the JSON export alone is 9.9 ms.
+//!
+//! Then the exports wrote digits in place into spare capacity (JSON export 128.8M ->
+//! 95.6M instructions, callgrind) and the robust hold's guides got a running median
+//! (+0.1–0.3 ms). Measured old and new binaries alternately, load average 1.1–1.2:
+//! timeline 30 fps 10.3–12.7 -> 10.9–11.7 ms, JSON export 9.4–12.6 -> 6.9–7.8 ms,
+//! timeline + rhubarb-json + csv 12.2–14.9 -> 11.5–11.6 ms, timeline + lipsurf json
+//! 20.7–22.4 -> 19.0–20.9 ms (at load 5.5–6: 22.4–25.6 -> 20.8–21.6).
 
 #[path = "support/cpu_time.rs"]
 mod cpu_time;

@@ -9,9 +9,10 @@
 //!   data, in Rhubarb's documented layouts (see [`cues`] for the shape mapping).
 //!
 //! Numbers are written to the precision they carry — times, periods and moments to
-//! 1e-6 (µs, mHz), f0 to 1e-3 Hz, mouth values to 1e-4 — by a small integer formatter,
-//! and JSON records are compact (one per line, no spaces), so the 8 MB JSON of a
-//! 10-minute file is written in about 10 ms and the cue formats in well under one.
+//! 1e-6 (µs, mHz), f0 to 1e-3 Hz, mouth values to 1e-4 — by a small integer formatter
+//! that writes digits in place (`number.rs`), and JSON records are compact (one per line,
+//! no spaces), so the 11 MB JSON of a 10-minute file is written in about 7 ms and the cue
+//! formats in well under one.
 
 pub mod cues;
 mod number;

@@ -178,6 +178,15 @@ pub(crate) fn median_guides(guides: &[Option<[f32; 2]>], radius: usize) -> Vec<O
     (0..n)
         .map(|i| {
             guides[i]?;
+            // The default at 24–30 fps, away from the ends and gaps: both moments at once
+            // through the five-value network of the pulse median.
+            if radius == 2 && i >= 2 && i + 2 < n {
+                if let [Some(p), Some(q), Some(r), Some(s), Some(t)] = guides[i - 2..=i + 2] {
+                    let lane = |g: [f32; 2]| [g[0], g[1], 0.0, 0.0];
+                    let m = median5_lanes([lane(p), lane(q), lane(r), lane(s), lane(t)]);
+                    return Some([m[0], m[1]]);
+                }
+            }
             a.clear();
             b.clear();
             for g in guides[i.saturating_sub(radius)..(i + radius + 1).min(n)].iter().flatten() {
