@@ -251,7 +251,6 @@ impl Default for TimelineSettings {
             median_pulses: 5,
             hold_s: 0.3,
             hold_guide: 0.03,
-
             median_hold_s: 0.3,
             median_hold_guide: 0.08,
             short_silence_s: 0.5,
@@ -621,15 +620,14 @@ fn place_spans(spans: Vec<Span>, knots: &[Knot], settings: &TimelineSettings) ->
                 // three frames spans 250 ms or more: longer than the short sounds the
                 // robust hold must keep, so the guides are used as they are.
                 let radius = (GUIDE_MEDIAN_S * fps).round() as usize;
-                let median_guides =
-                    if radius >= 2 { smooth::median_guides(&guides, radius) } else { guides.clone() };
+                let median_guides = (radius >= 2).then(|| smooth::median_guides(&guides, radius));
                 // The median weighs every frame below 30 fps and otherwise only frames
                 // 15–30 per second apart: a score of votes in its window are as steady
                 // as all, and its cost stays that of 30 fps at any frame rate.
                 let stride = ((fps / 15.0).floor() as usize).max(1);
                 let robust = smooth::median_hold(
                     &box_poses,
-                    &median_guides,
+                    median_guides.as_deref().unwrap_or(&guides),
                     settings.median_hold_s * fps,
                     settings.median_hold_guide,
                     stride,
