@@ -9,8 +9,8 @@ export function syntheticVowel(formantsHz: readonly number[], seconds: number, r
   let x = new Float32Array(n);
   const period = rateHz / f0Hz;
   for (let t = 0; t < n; t += period) x[Math.floor(t)] = 1;
+  const r = Math.exp((-Math.PI * 90) / rateHz); // pole radius of a 90 Hz bandwidth
   for (const f of formantsHz) {
-    const r = Math.exp((-Math.PI * 90) / rateHz);
     const a1 = 2 * r * Math.cos((2 * Math.PI * f) / rateHz);
     const a2 = -r * r;
     const y = new Float32Array(n);
