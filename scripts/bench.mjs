@@ -240,17 +240,22 @@ async function main() {
       `ready ${ms(flow.first_drop_ready_ms)}, analysis ${ms(flow.first_drop_analysis_ms)} (after the worker's start-up warm-up; not in the medians)`,
     ]);
   }
-  // Main-thread CPU per display frame (from a trace: it does not grow with the machine's load).
-  const cpuPerFrame = (p) =>
+  // The issue's "main-thread work per frame" is the main thread's CPU time per display frame,
+  // from a trace (thread time of every task from one frame's start to the next): the work
+  // itself. The tick's wall time is printed beside it; on a loaded machine it also holds the
+  // time the thread waited for a core, which is not work the page does.
+  const workPerFrame = (p) =>
     p.cpu_per_frame_ms
-      ? `; main-thread CPU per display frame max ${ms(p.cpu_per_frame_ms.max)}, p99 ${ms(p.cpu_per_frame_ms.p99)}, ` +
-        `median ${ms(p.cpu_per_frame_ms.median)}`
+      ? `main-thread CPU per display frame max ${ms(p.cpu_per_frame_ms.max)}, p99 ${ms(p.cpu_per_frame_ms.p99)}, ` +
+        `median ${ms(p.cpu_per_frame_ms.median)} over ${p.cpu_per_frame_ms.frames} frames; `
       : '';
+  const wallPerFrame = (p) =>
+    `wall time: tick script max ${ms(p.work_ms.max)}, p99 ${ms(p.work_ms.p99)}; tick to after rendering max ` +
+    `${ms(p.frame_ms.max)}, p99 ${ms(p.frame_ms.p99)}; load ${p.load?.[0]}`;
   if (playback) {
     rows.push([
-      'playback, main thread per frame',
-      `tick script max ${ms(playback.work_ms.max)}, p99 ${ms(playback.work_ms.p99)} (target ≤ 8 ms); tick to after rendering max ` +
-        `${ms(playback.frame_ms.max)}, p99 ${ms(playback.frame_ms.p99)}; ${playback.frames} display frames${cpuPerFrame(playback)}`,
+      'playback, main-thread work',
+      `${workPerFrame(playback)}target ≤ 8 ms; ${playback.frames} display frames; ${wallPerFrame(playback)}`,
     ]);
     rows.push([
       'audio-to-picture offset',
@@ -260,11 +265,7 @@ async function main() {
     ]);
   }
   if (playbackLong) {
-    rows.push([
-      '  … with a 10-minute file',
-      `tick script max ${ms(playbackLong.work_ms.max)}, p99 ${ms(playbackLong.work_ms.p99)}; tick to after rendering max ` +
-        `${ms(playbackLong.frame_ms.max)}, p99 ${ms(playbackLong.frame_ms.p99)}${cpuPerFrame(playbackLong)}; load ${playbackLong.load?.[0]}`,
-    ]);
+    rows.push(['  … with a 10-minute file', `${workPerFrame(playbackLong)}${wallPerFrame(playbackLong)}`]);
   }
   rows.push([
     'first load, gzip -9',

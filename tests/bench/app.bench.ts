@@ -1,7 +1,8 @@
 // Browser benches of the page beyond the drop (driven by scripts/bench.mjs, which prints them):
-//   - playback: main-thread work per animation frame while a file plays (the tick's script
-//     time, the tick to the first task after the frame's rendering, and the main thread's CPU
-//     time per display frame from a trace), and the measured
+//   - playback: main-thread work per display frame while a file plays — the main thread's CPU
+//     time per display frame from a trace (the figure held to ≤ 8 ms: wall times on a loaded
+//     machine also count the waits for a core), and as wall times the tick's script time and
+//     the tick to the first task after the frame's rendering — and the measured
 //     audio-to-picture offset: the audio at the speakers when a picture is on screen (the
 //     next frame) minus the media time it was drawn for; the same with a 10-minute file
 //     loaded (its views hold some 20 000 pulses and 10 minutes of frames);
@@ -107,10 +108,10 @@ async function playbackFigures(page: Page, wav: Buffer, label: string, file: str
     load: loadavg().map((v) => Number(v.toFixed(2))),
   };
   console.log(
-    `${label}: ${result.frames} display frames; tick script max ${result.work_ms.max.toFixed(2)} ms, p99 ${result.work_ms.p99.toFixed(2)} ms ` +
-      `(target ≤ 8 ms); tick to after-render max ${result.frame_ms.max.toFixed(2)} ms, p99 ${result.frame_ms.p99.toFixed(2)} ms; ` +
-      `main-thread CPU per display frame max ${result.cpu_per_frame_ms.max.toFixed(2)} ms, p99 ${result.cpu_per_frame_ms.p99.toFixed(2)} ms, ` +
-      `median ${result.cpu_per_frame_ms.median.toFixed(2)} ms over ${result.cpu_per_frame_ms.frames} frames; ` +
+    `${label}: main-thread CPU per display frame max ${result.cpu_per_frame_ms.max.toFixed(2)} ms, p99 ${result.cpu_per_frame_ms.p99.toFixed(2)} ms, ` +
+      `median ${result.cpu_per_frame_ms.median.toFixed(2)} ms over ${result.cpu_per_frame_ms.frames} frames (target ≤ 8 ms); ` +
+      `wall time of ${result.frames} display frames: tick script max ${result.work_ms.max.toFixed(2)} ms, p99 ${result.work_ms.p99.toFixed(2)} ms, ` +
+      `tick to after-render max ${result.frame_ms.max.toFixed(2)} ms, p99 ${result.frame_ms.p99.toFixed(2)} ms; ` +
       `audio-to-picture offset median ${result.offset_ms.median.toFixed(1)} ms, p99 ${result.offset_ms.p99.toFixed(1)} ms, ` +
       `max ${result.offset_ms.max.toFixed(1)} ms (1 animation frame = ${frameMs.toFixed(1)} ms); ` +
       `picture vs audio frame: ${result.frames_behind.same} same, ${result.frames_behind.one} one behind, ${result.frames_behind.more} more; ` +
