@@ -136,6 +136,23 @@ test('playback with a 10-minute file loaded: work per frame', async ({ page }) =
   await playbackFigures(page, longStereoWav(10), 'playback, 10-minute file', 'playback-long-bench.json', output!);
 });
 
+/** In the page: the time of the `lipsurf:interactive` mark, once it is made (NaN after `timeoutMs`). */
+function interactiveMark(timeoutMs: number): Promise<number> {
+  const NAME = 'lipsurf:interactive';
+  return new Promise((resolve) => {
+    const made = performance.getEntriesByName(NAME)[0];
+    if (made) return resolve(made.startTime);
+    const observer = new PerformanceObserver((list) => {
+      const mark = list.getEntriesByName(NAME)[0];
+      if (!mark) return;
+      observer.disconnect();
+      resolve(mark.startTime);
+    });
+    observer.observe({ type: 'mark' });
+    setTimeout(() => resolve(NaN), timeoutMs);
+  });
+}
+
 test('first load: time to interactive', async ({ browser, baseURL }) => {
   const output = process.env['LIPSURF_BENCH_OUT'];
   test.skip(!output, 'run through `npm run bench`');
@@ -151,8 +168,11 @@ test('first load: time to interactive', async ({ browser, baseURL }) => {
     });
     const page = await context.newPage();
     await page.goto(baseURL!);
-    await expect(page.locator('#app')).toHaveAttribute('data-state', 'idle', { timeout: 15_000 });
-    const ms = await page.evaluate(() => performance.getEntriesByName('lipsurf:interactive')[0]?.startTime ?? NaN);
+    // Waits inside the page for the mark: a locator here would inject Playwright's selector
+    // engine into the page (some 20 ms of its main thread) while the page is still starting.
+    const ms = await page.evaluate(interactiveMark, 15_000);
+    expect(ms, 'the page did not become interactive within 15 s').toBeLessThan(15_000);
+    await expect(page.locator('#app')).toHaveAttribute('data-state', 'idle');
     await context.close();
     if (i > 0) tti.push(ms); // the first load warms the server's own caches
   }

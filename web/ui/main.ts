@@ -7,13 +7,13 @@ import { saveModel } from './model-store.ts';
 import { loadTake, saveTake } from './take-store.ts';
 import { mountFlow, type LoadOutcome } from './flow.ts';
 import type { LipsurfHook } from './hook.ts';
-import { loadRenderer, PEAK_BLOCK_SAMPLES, sharedEngine, type AnalysisColumns } from './lipsurf.ts';
+import { PEAK_BLOCK_SAMPLES, sharedEngine, type AnalysisColumns } from './lipsurf.ts';
 import { PARAMS } from './views/colors.ts';
 import { mountHeatMap, mountMomentPlane, mountTimeline } from './views/mount.ts';
 
-// The worker and both WASM instances start loading now, while the user picks a file.
+// The worker and its WASM module start loading now, while the user picks a file; the page's
+// own instance (the mouth renderer, flow.ts) follows once the worker is ready.
 const engine = sharedEngine();
-void loadRenderer().catch(() => undefined);
 
 type PageState = 'loading' | 'idle' | 'busy' | 'done' | 'error';
 
