@@ -5,6 +5,9 @@
 // stands as a <meta> in index.html (for any other static host); the build fails if the two
 // drift apart. Only the page's own origin is allowed, plus 'wasm-unsafe-eval' to compile WASM.
 
+import { readFileSync, statSync } from 'node:fs';
+import { extname, join, resolve, sep } from 'node:path';
+import { gzipSync } from 'node:zlib';
 import { minifySync } from 'rolldown/utils';
 import { defineConfig, type Plugin } from 'vite';
 
@@ -80,10 +83,64 @@ function minifyLiteGlue(): Plugin {
   };
 }
 
+/** Content types of the built assets the preview server sends compressed. */
+const COMPRESSED_TYPES: Record<string, string> = {
+  '.js': 'text/javascript',
+  '.css': 'text/css',
+  '.wasm': 'application/wasm',
+};
+
+/**
+ * `vite preview` serves the built app's hashed assets as a production static host does:
+ * compressed once (gzip -9, kept in memory until the file changes) instead of on every request,
+ * and cacheable for good, since a changed file gets a new name. Vite's own preview compresses
+ * each response anew (the WASM module alone takes 20-25 ms of the server's one thread, which
+ * delays every other file of a cold load), and sends `no-cache`, so the analysis worker fetched
+ * the glue module the page had just fetched.
+ */
+function precompressedAssets(): Plugin {
+  return {
+    name: 'lipsurf-precompressed-assets',
+    configurePreviewServer(server) {
+      const assets = resolve(server.config.root, server.config.build.outDir, 'assets');
+      const cache = new Map<string, { mtimeMs: number; gzip: Buffer }>();
+      server.middlewares.use((req, res, next) => {
+        const path = (req.url ?? '').split('?')[0]!;
+        const type = COMPRESSED_TYPES[extname(path)];
+        const accepts = /\bgzip\b/.test(String(req.headers['accept-encoding'] ?? ''));
+        if (!path.startsWith('/assets/') || !type || !accepts || (req.method !== 'GET' && req.method !== 'HEAD')) {
+          return next();
+        }
+        let file: string;
+        let mtimeMs: number;
+        try {
+          file = join(assets, decodeURIComponent(path.slice('/assets/'.length)));
+          if (!file.startsWith(assets + sep)) return next();
+          mtimeMs = statSync(file).mtimeMs;
+        } catch {
+          return next(); // a malformed name or no such file: Vite answers as before
+        }
+        let hit = cache.get(file);
+        if (hit?.mtimeMs !== mtimeMs) {
+          hit = { mtimeMs, gzip: gzipSync(readFileSync(file), { level: 9 }) };
+          cache.set(file, hit);
+        }
+        for (const [name, value] of Object.entries(SECURITY_HEADERS)) res.setHeader(name, value);
+        res.setHeader('Content-Type', type);
+        res.setHeader('Content-Encoding', 'gzip');
+        res.setHeader('Content-Length', hit.gzip.length);
+        res.setHeader('Vary', 'Accept-Encoding');
+        res.setHeader('Cache-Control', 'public, max-age=31536000, immutable');
+        res.end(req.method === 'HEAD' ? undefined : hit.gzip);
+      });
+    },
+  };
+}
+
 export default defineConfig({
   root: '.',
   publicDir: false,
-  plugins: [cspMetaMatches(), minifyLiteGlue()],
+  plugins: [cspMetaMatches(), minifyLiteGlue(), precompressedAssets()],
   server: {
     host: '127.0.0.1',
     port: 5173,
