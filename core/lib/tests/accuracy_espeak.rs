@@ -14,8 +14,9 @@
 //! the power spectrum with pre-emphasis 0.8 (`TrainSettings::default`; the analysis
 //! contract keeps the paper's magnitude spectrum): 89.2 % of takes, 4 voices at ≥ 90 %
 //! (male and female), mouth error 0.066; with the contract's settings it was 83.8 %, one
-//! voice, 0.094. The built-in target is not met (48.1 %). The assertions are floors a little
-//! under today's figures (see each message), so a regression fails while figures are printed.
+//! voice, 0.094. The built-in target is not met (48.1 %; moving single clusters is tried
+//! below). The assertions are floors a little under today's figures (see each message), so a
+//! regression fails while figures are printed.
 //!
 //! How the moment convention was chosen: nearest centroid on each take's steady pulses (the
 //! trainer's steady part, found again under each convention), within a voice (trained on
@@ -51,6 +52,59 @@
 //! plane undoes. The built-in model keeps the magnitude spectrum over 0–2.5 kHz: rebuilt with
 //! powers it reached 43.1 % (0–2.5 kHz) or 58.1 % with jaw~F1 −0.14 and edges~F2 −0.26 on
 //! arctic_a0007 (0–4 kHz), against 48.1 % and 0.60 / 0.52 now.
+//!
+//! Moving the clusters one by one (session six, a scratch experiment; nothing of it is in the
+//! library): after the global shift and scale, the model's eight clusters are adapted to the
+//! speaker's own unlabelled pulses as in GMM-UBM speaker adaptation — the clusters as mixture
+//! components (their centre and per-axis σ), five EM iterations over the speaker's data, each
+//! cluster's points moved by the MAP shift Δ_k = n_k / (n_k + r) · (x̄_k − μ_k) with relevance
+//! r, the surfaces rebuilt from the moved points. "Held out": the committed model on the four
+//! unseen voices (% of takes); "LOVO": a model built as the built-in is (magnitude, 0.97,
+//! 0–2.5 kHz, 12 points) from nine of the ten voices, tested on the tenth; "arctic": jaw~F1 /
+//! edges~F2 on arctic_a0007, the adaptation fed that file's own pulses. Oracles use the labels
+//! of the very takes they score.
+//!
+//! | variant                                                            | held out    | LOVO        | arctic      |
+//! |--------------------------------------------------------------------|-------------|-------------|-------------|
+//! | global shift and scale only (today; unadapted in brackets)         | 48.1 (51.9) | 50.7 (46.8) | 0.60 / 0.52 |
+//! | MAP centres, all pulses, Gaussian, r = 0 / 10 / 100 / 1000 pulses   | 45.6 / 45.6 / 46.9 / 49.4 | |     |
+//! | the same, Student-t ν = 3 / σ ×2                                    | 44.4–51.2 / 31.2–47.5 |  |       |
+//! | MAP centres, each take's unlabelled steady part, t ν = 3, r = 100   | 56.2        | 51.5        | 0.60 / 0.54 |
+//! | MAP centres, medians of voiced runs, r = 10 runs, σ ×2              | 55.0        | 52.2        | 0.64 / 0.52 |
+//! | MAP centres, medians of 8-pulse chunks, r = 10                      | 54.4        | 54.8        | 0.61 / 0.53 |
+//! | + uniform background component (0.5 / 2), data-driven weights      | 51.9–54.4   |             | 0.59–0.60 / 0.52–0.54 |
+//! | only clusters with ≥ 5 / 10 % of the responsibility mass move       | 53.1 / 50.6 |             | 0.59 / 0.55 |
+//! | MAP centres and σ (points scaled about the centre), chunks, r = 10  | 57.5        |             | 0.61 / 0.52 |
+//! | decision-directed: take medians to nearest cluster, r = 0/1/3/10    | 52.5 / 53.8 / 55.0 / 47.5 | | 0.60–0.61 / 0.52–0.55 |
+//! | full 2-D affine per speaker by EM (MLLR-like, prior to identity)    | 31.9–57.5   |             |             |
+//! | oracle: full 2-D affine from the model's to the voice's centres     | 58.1        |             |             |
+//! | oracle: each cluster moved to the voice's labelled steady median    | 68.1        | 64.5        |             |
+//! | oracle: moved and scaled to the voice's labelled median and σ       | 81.9        | 76.5        |             |
+//! | the voice's own model, same settings (sus-c + word-a → the rest)    | 77.1        |             |             |
+//!
+//! Other conventions, a model built from the six training voices as the built-in is (global /
+//! best MAP / oracle centres / oracle centres and σ):
+//!
+//! | convention               | held out                  | LOVO                      | arctic       |
+//! |--------------------------|---------------------------|---------------------------|--------------|
+//! | power, 0.8, 0–4 kHz      | 59.4 / 64.4 / 76.2 / 89.4 | 62.5 / 64.0 / 81.8 / 89.8 | 0.12 / −0.03 |
+//! | power, none, 0–4 kHz     | 65.6 / 71.9 / 83.1 / 85.0 | 67.0 / 72.2 / 84.5 / 87.5 | 0.42 / −0.63 |
+//! | power, 0.8, 0–2.5 kHz    | 45.6 / 40.0 / 73.1 / 85.0 |                           | 0.49 / 0.02  |
+//!
+//! (With no pre-emphasis `build_model` fails: the per-speaker map pushes some pulses' variance
+//! below zero and the model refuses the point; for that row, and the 0–2.5 kHz one, mapped
+//! pulses outside the valid range were dropped before pooling.)
+//!
+//! No label-free variant gets near 80 %: the best gain 8–10 points held out (56–58 %) and
+//! 1–4 in LOVO (52–55 %), with arctic intact. Likely why: the accents' moves of single vowels
+//! (0.5–0.6 kHz) are larger than the gaps between the clusters (0.1–0.3 kHz), so a sound's
+//! pulses lie nearer another sound's cluster and EM pulls clusters onto the wrong sound's
+//! pulses; the larger r that stops this also stops the useful moves. Even with the labels, moving the centres
+//! reaches 68 % (65 % LOVO); moving and rescaling reaches 82 % held out but 76.5 % LOVO, the
+//! order of the voice's own trained model under this convention. 80 % on unseen voices needs
+//! the speaker's labels (an enrolment, i.e. training) or a convention that parts the sounds
+//! better and still follows real speech: the power spectra over 0–4 kHz reach 72 % with MAP
+//! but lose edges~F2 on arctic.
 
 mod accuracy_common;
 
