@@ -70,6 +70,8 @@ class LayeredCanvas<P extends { width: number; height: number }> {
   private staticDirty = true;
   private frame = 0;
   private cssSize = { width: 0, height: 0 };
+  /** The canvas' CSS size from its ResizeObserver (null until first read). */
+  private observedSize: { width: number; height: number } | null = null;
   /** The boxes the overlay on the canvas covers now (null: unknown, redraw all next time). */
   private overlayRects: Rect[] | null = null;
 
@@ -87,7 +89,11 @@ class LayeredCanvas<P extends { width: number; height: number }> {
      */
     private readonly overlayBounds: (plan: P) => Rect[] | null = () => null,
   ) {
-    new ResizeObserver(() => this.invalidate()).observe(canvas);
+    new ResizeObserver(() => {
+      // Layout is current in a ResizeObserver callback, so reading the size here costs nothing.
+      this.observedSize = this.clientSize();
+      this.invalidate();
+    }).observe(canvas);
   }
 
   get plan(): P | null {
@@ -114,8 +120,17 @@ class LayeredCanvas<P extends { width: number; height: number }> {
     });
   }
 
-  /** The canvas' CSS size now, whole pixels, at least 1. */
+  /**
+   * The canvas' CSS size now, whole pixels, at least 1: as the ResizeObserver last saw it.
+   * Reading `clientWidth` in every draw instead forced a layout of the page in each playback
+   * frame (the readout's text changes in the same frame), about 0.5 ms of the main thread.
+   */
   private cssNow(): { width: number; height: number } {
+    this.observedSize ??= this.clientSize(); // before the observer's first report
+    return this.observedSize;
+  }
+
+  private clientSize(): { width: number; height: number } {
     return { width: Math.max(1, Math.round(this.canvas.clientWidth)), height: Math.max(1, Math.round(this.canvas.clientHeight)) };
   }
 
