@@ -444,14 +444,27 @@ fn check_point(what: &str, p: [f64; 2], band_khz: f64) -> Result<()> {
     if !(p[0].is_finite() && p[1].is_finite()) {
         return Err(Error::Model(format!("{what} is not a pair of finite numbers")));
     }
-    if !(p[0] > 0.0 && p[0] < band_khz) {
+    if !mean_in_range(p[0], band_khz) {
         return Err(Error::Model(format!("{what} has mean {} kHz, outside the band 0–{band_khz} kHz", p[0])));
     }
-    let max_var = band_khz * band_khz / 4.0;
-    if !(p[1] > 0.0 && p[1] <= max_var) {
+    if !variance_in_range(p[1], band_khz) {
+        let max_var = band_khz * band_khz / 4.0;
         return Err(Error::Model(format!("{what} has variance {} kHz², outside 0–{max_var} kHz²", p[1])));
     }
     Ok(())
+}
+
+fn mean_in_range(mean_khz: f64, band_khz: f64) -> bool {
+    mean_khz > 0.0 && mean_khz < band_khz
+}
+
+fn variance_in_range(variance_khz2: f64, band_khz: f64) -> bool {
+    variance_khz2 > 0.0 && variance_khz2 <= band_khz * band_khz / 4.0
+}
+
+/// Whether a model may hold the point `[mean_khz, variance_khz2]` (what loading checks).
+pub(crate) fn point_in_range(p: [f64; 2], band_khz: f64) -> bool {
+    mean_in_range(p[0], band_khz) && variance_in_range(p[1], band_khz)
 }
 
 fn check_params(what: &str, p: &MouthParams) -> Result<()> {

@@ -587,7 +587,18 @@ pub fn build_model(takes: &[AnalysedTake], settings: &TrainSettings) -> Result<(
     let mut clusters = Vec::new();
     let mut taken: Vec<([f64; 2], Sound)> = Vec::new();
     for (i, (sound, _)) in pooled.iter().enumerate() {
-        let pts = &cleaned[i];
+        // Matching the speakers' planes can carry a few pulses of an extreme voice past the
+        // edge of the moment plane (a variance below 0): the model would refuse the point.
+        let band_khz = settings.analysis.band_max_khz;
+        let pts: Vec<[f64; 2]> =
+            cleaned[i].iter().copied().filter(|p| crate::model::point_in_range(*p, band_khz)).collect();
+        if pts.is_empty() {
+            report.warnings.push(format!(
+                "re-record {sound}: once the voices are matched, none of its pulses lies inside the moment plane"
+            ));
+            continue;
+        }
+        let pts = &pts;
         let g = Gauss::of(pts);
         if let Some((other, f)) = overlaps[i].first() {
             if *f > OVERLAP_WARNING {

@@ -210,3 +210,30 @@ fn a_full_session_builds_in_under_50_ms() {
     println!("model build for 40 takes: {:.2} ms", best * 1e3);
     assert!(best < 0.05, "building took {:.1} ms", best * 1e3);
 }
+
+/// Matching several voices' planes can carry pulses of an extreme voice past the edge of the
+/// moment plane (with power spectra and no pre-emphasis some variances fell below 0 kHz²);
+/// the model then refused its own point. Such pulses are left out, and every point the
+/// trainer writes lies inside the plane.
+#[test]
+fn pooled_voices_stay_inside_the_moment_plane() {
+    use lipsurf_core::types::{AnalysisSettings, SpectrumDensity};
+    let analysis = AnalysisSettings {
+        spectrum: SpectrumDensity::Power,
+        pre_emphasis: 0.0,
+        ..AnalysisSettings::default()
+    };
+    let settings = TrainSettings { analysis: analysis.clone(), ..TrainSettings::default() };
+    let mut an = Analyzer::new(analysis).unwrap();
+    let voices = ["en+m3", "en+f3", "en-us+m1", "en+f2", "en-gb", "en-us+f4"];
+    let takes: Vec<AnalysedTake> =
+        voices.iter().flat_map(|v| session(&mut an, v, &["sus-a", "word-a"])).collect();
+    let (model, report) = build_model(&takes, &settings).unwrap_or_else(|e| panic!("{e}"));
+    let band = settings.analysis.band_max_khz;
+    for c in &model.doc().sounds {
+        for p in &c.points {
+            assert!(p[0] > 0.0 && p[0] < band && p[1] > 0.0 && p[1] <= band * band / 4.0, "{}: {p:?}", c.id);
+        }
+    }
+    assert_eq!(report.sounds.len(), 8, "{:?}", report.warnings);
+}
