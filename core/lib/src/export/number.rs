@@ -5,20 +5,20 @@
 
 use std::mem::MaybeUninit;
 
-/// Text assembled by the export writers: the first `len` bytes of a byte buffer's
-/// allocation, written in place into its spare capacity.
+/// Text assembled by the export writers: the first `len` bytes of an allocation that
+/// is written in place and never zeroed (zeroing the room of every number was a tenth
+/// of the JSON export).
 ///
-/// Numbers are written without touching the vector's own length: each gets a fixed 32
-/// bytes of room (checked against the capacity, which only changes when the estimate
-/// falls short), its digits go straight into place and `len` moves on by the text's
-/// length. Inlined into a writer's loop, `len` stays in a register, so one number does
-/// not wait for the previous one's length to be stored and read back, and the room is
-/// never zeroed first (that was a tenth of the JSON export).
+/// Numbers are written without a vector's length bookkeeping: each gets a fixed 32
+/// bytes of room (one comparison against the allocation, which only grows when the
+/// estimate falls short; the slice of the room then needs no second check), its digits
+/// go straight into place and `len` moves on by the text's length. Inlined into a
+/// writer's loop, `len` stays in a register, so one number does not wait for the
+/// previous one's length to be stored and read back.
 ///
-/// Invariant: every byte below `len` has been written; `buf.len() <= len` (the vector's
-/// length catches up only when it grows and at the end).
+/// Invariant: every byte below `len` has been written, and `len <= buf.len()`.
 pub(crate) struct Text {
-    buf: Vec<u8>,
+    buf: Box<[MaybeUninit<u8>]>,
     len: usize,
 }
 
@@ -28,27 +28,25 @@ const NUMBER_ROOM: usize = 32;
 impl Text {
     /// Empty text; `capacity` bytes are allocated at once (an estimate of the length).
     pub(crate) fn with_capacity(capacity: usize) -> Self {
-        Text { buf: Vec::with_capacity(capacity), len: 0 }
+        Text { buf: Box::new_uninit_slice(capacity), len: 0 }
     }
 
     /// `n` writable bytes right after the text.
     #[inline(always)]
     fn room(&mut self, n: usize) -> &mut [MaybeUninit<u8>] {
-        if self.buf.capacity() < self.len + n {
+        if self.buf.len() - self.len < n {
             self.grow(n);
         }
-        let at = self.len - self.buf.len();
-        &mut self.buf.spare_capacity_mut()[at..at + n]
+        &mut self.buf[self.len..self.len + n]
     }
 
-    /// At least `n` more bytes of capacity (doubling, so growth stays amortised).
+    /// At least `n` more bytes of room (doubling, so growth stays amortised).
     #[cold]
     #[inline(never)]
     fn grow(&mut self, n: usize) {
-        // SAFETY: every byte below `len` has been written (the type's invariant) and
-        // `len` is within the capacity, which `room` checked before each write.
-        unsafe { self.buf.set_len(self.len) };
-        self.buf.reserve(n.max(self.buf.capacity()));
+        let mut bigger = Box::new_uninit_slice(self.len + n.max(self.buf.len()));
+        bigger[..self.len].copy_from_slice(&self.buf[..self.len]);
+        self.buf = bigger;
     }
 
     #[inline(always)]
@@ -94,15 +92,19 @@ impl Text {
     #[inline(always)]
     fn decimal<const D: usize>(&mut self, x: f64, trim: bool) {
         const { assert!(D <= 9, "at most nine decimals") };
-        let x = if x.is_finite() { x } else { 0.0 };
         // Round half away from zero. `as u64` truncates, so adding 0.5 to the magnitude
         // rounds without a call into libm.
         let magnitude = x.abs() * POW10[D] as f64 + 0.5;
-        if magnitude >= 4.0e18 {
-            return self.large(x, D);
+        // One test for huge values and for infinities and NaN (which fail every comparison).
+        let ordinary = magnitude < 4.0e18;
+        if !ordinary {
+            return self.large::<D>(x, trim);
         }
-        // Below 4e18, so the signed conversion (one instruction) is exact.
-        let scaled = magnitude as i64 as u64;
+        debug_assert!((0.5..4.0e18).contains(&magnitude));
+        // SAFETY: `magnitude` is finite and in [0.5, 4e18) (tested just above), within i64.
+        // The saturating `as` conversion cost four more instructions per number (5 % of
+        // the JSON export).
+        let scaled = unsafe { magnitude.to_int_unchecked::<i64>() } as u64;
         let int = scaled / POW10[D];
         // Below 10^9, so 32-bit arithmetic suffices for the fraction.
         let frac = (scaled % POW10[D]) as u32;
@@ -144,11 +146,16 @@ impl Text {
         self.len += len;
     }
 
-    /// Magnitudes far outside anything an export holds: correct rather than fast.
+    /// Magnitudes far outside anything an export holds, correct rather than fast; and
+    /// non-finite values, which print as 0.
     #[cold]
     #[inline(never)]
-    fn large(&mut self, x: f64, decimals: usize) {
-        self.push_str(&format!("{:.*}", decimals, x));
+    fn large<const D: usize>(&mut self, x: f64, trim: bool) {
+        if x.is_finite() {
+            self.push_str(&format!("{:.*}", D, x));
+        } else {
+            self.decimal::<D>(0.0, trim);
+        }
     }
 
     /// The assembled output as text. Every writer pushes ASCII or whole UTF-8 strings
@@ -156,9 +163,11 @@ impl Text {
     /// writers here), so the bytes are valid UTF-8 by construction. Checking 8 MB again
     /// cost a tenth of the JSON export; debug builds (and so the tests) still check.
     pub(crate) fn into_string(self) -> String {
-        let mut buf = self.buf;
-        // SAFETY: every byte below `len` has been written, within the capacity.
-        unsafe { buf.set_len(self.len) };
+        let mut whole = std::mem::ManuallyDrop::new(self.buf.into_vec());
+        // SAFETY: the pointer and capacity are those of a live vector that is not dropped;
+        // `MaybeUninit<u8>` has the layout of `u8`; every byte below `len` has been
+        // written and `len` is within the allocation (the type's invariant).
+        let buf = unsafe { Vec::from_raw_parts(whole.as_mut_ptr().cast::<u8>(), self.len, whole.capacity()) };
         debug_assert!(std::str::from_utf8(&buf).is_ok(), "exports assemble valid UTF-8");
         // SAFETY: see above — every byte comes from a `&str` or is ASCII.
         unsafe { String::from_utf8_unchecked(buf) }
@@ -333,6 +342,8 @@ mod tests {
         assert_eq!(trimmed(1.0 / 30.0, 6), "0.033333");
         assert_eq!(trimmed(-0.00001, 4), "0");
         assert_eq!(fixed(f64::NAN, 2), "0.00");
+        assert_eq!(fixed(f64::NEG_INFINITY, 3), "0.000");
+        assert_eq!(trimmed(f64::INFINITY, 4), "0");
         assert_eq!(fixed(-1.0, 2), "-1.00");
         assert_eq!(fixed(1e300, 2).len(), 304);
         for v in [0u64, 7, 10, 99, 100, 12345, u64::MAX] {
