@@ -451,10 +451,17 @@ pub(crate) fn validate_block(samples: &[f32], offset: usize, sample_rate_hz: u32
     // Chunk by chunk without early exit (vectorises); the position only for a failing chunk.
     // Beyond non-finite samples, finite ones near f32::MAX are refused too (found by
     // fuzzing: they overflow frame energies to inf and spectral centroids to NaN).
-    const CHUNK: usize = 256;
-    // `|`, not `||`: no branch per sample, so the fold vectorises.
-    let unusable = |v: &f32| v.is_nan() | (v.abs() > MAX_ABS_SAMPLE);
-    let bad_chunk = samples.chunks(CHUNK).position(|c| c.iter().fold(false, |bad, v| bad | unusable(v)));
+    const CHUNK: usize = 1024;
+    // The bits of |v| order like |v| for every float, and those of infinity and of every NaN
+    // are above those of any finite value: one integer compare catches all three, and a
+    // chunk's check is an unsigned max reduction, which vectorises (the float compares and a
+    // boolean fold did not). 60 s at 44.1 kHz in the lite module under Node: 2.3 → 1.5 ms,
+    // about the time to read its 10 MB (more accumulator lanes gained nothing).
+    const LIMIT_BITS: u32 = MAX_ABS_SAMPLE.to_bits();
+    let magnitude_bits = |v: &f32| v.to_bits() & 0x7fff_ffff;
+    let unusable = |v: &f32| magnitude_bits(v) > LIMIT_BITS;
+    let bad_chunk =
+        samples.chunks(CHUNK).position(|c| c.iter().map(magnitude_bits).fold(0, u32::max) > LIMIT_BITS);
     if let Some(k) =
         bad_chunk.and_then(|c| samples[c * CHUNK..].iter().position(unusable).map(|i| c * CHUNK + i))
     {
@@ -479,4 +486,61 @@ pub const MAX_ABS_SAMPLE: f32 = 1000.0;
 /// One-shot convenience wrapper around [`Analyzer`].
 pub fn analyze(samples: &[f32], sample_rate_hz: u32, settings: &AnalysisSettings) -> Result<Analysis> {
     Analyzer::new(settings.clone())?.analyze(samples, sample_rate_hz)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What the float compares the check replaced say of `v`.
+    fn refused(v: f32) -> bool {
+        v.is_nan() || v.abs() > MAX_ABS_SAMPLE
+    }
+
+    #[test]
+    fn the_bit_compare_refuses_what_the_float_compares_did() {
+        let next_up = f32::from_bits(MAX_ABS_SAMPLE.to_bits() + 1);
+        let edge = [0.0, -0.0, 1.0, -1.0, MAX_ABS_SAMPLE, -MAX_ABS_SAMPLE, next_up, -next_up, 1e30, f32::MAX];
+        let odd = [f32::MIN_POSITIVE, 1e-45, f32::INFINITY, -f32::INFINITY, f32::NAN, -f32::NAN];
+        let nan_payload = [f32::from_bits(0x7f80_0001), f32::from_bits(0xffc0_1234)];
+        for v in edge.into_iter().chain(odd).chain(nan_payload) {
+            assert_eq!(validate_block(&[v], 0, 16_000).is_err(), refused(v), "{v} ({:#x})", v.to_bits());
+        }
+    }
+
+    #[test]
+    fn bad_samples_are_named_wherever_they_are() {
+        let n = 5000;
+        let cases = [
+            (f32::NAN, "is not a finite number".to_string()),
+            (f32::INFINITY, "is not a finite number".to_string()),
+            (-f32::INFINITY, "is not a finite number".to_string()),
+            (-1500.0, format!("is -1500, far outside the ±1 range of audio (limit ±{MAX_ABS_SAMPLE})")),
+        ];
+        for (bad, says) in cases {
+            // Chunk edges (1024), the first and last sample, and a second bad one later.
+            for at in [0, 1, 1023, 1024, 1025, 2047, 2048, 4095, n - 1] {
+                let mut samples = vec![0.25f32; n];
+                samples[at] = bad;
+                if at + 7 < n {
+                    samples[at + 7] = f32::NAN;
+                }
+                let Err(Error::InvalidInput(m)) = validate_block(&samples, 0, 16_000) else {
+                    panic!("{bad} at {at} accepted");
+                };
+                let at_s = at as f64 / 16_000.0;
+                assert_eq!(m, format!("sample {at} (at {at_s:.3} s) {says}"));
+                // A block starting later in the input names the input's sample.
+                let Err(Error::InvalidInput(m)) = validate_block(&samples, 48_000, 16_000) else {
+                    panic!("{bad} at {at} accepted");
+                };
+                let at_s = (at + 48_000) as f64 / 16_000.0;
+                assert_eq!(m, format!("sample {} (at {at_s:.3} s) {says}", at + 48_000));
+            }
+        }
+        let mut fine = vec![0.25f32; n];
+        fine[1024] = MAX_ABS_SAMPLE;
+        fine[3000] = -MAX_ABS_SAMPLE;
+        assert!(validate_block(&fine, 0, 16_000).is_ok());
+    }
 }
