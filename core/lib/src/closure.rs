@@ -154,11 +154,19 @@ pub fn detect_closures(analysis: &Analysis, settings: &DetectorSettings) -> Resu
     if frames.len() < 3 {
         return Ok(Vec::new());
     }
-    if frames.iter().any(|f| !frame_is_finite(f)) {
+    // One pass over the frames for the check and the levels (the frames are 56 bytes
+    // each: every pass over them reads 3 MB for 10 minutes).
+    let mut level = Vec::with_capacity(frames.len());
+    let mut finite = true;
+    for f in frames {
+        finite &= frame_is_finite(f);
+        level.push(f.level_db);
+    }
+    if !finite {
         return Err(Error::InvalidInput("acoustic frames hold non-finite numbers".into()));
     }
     let hop_s = hop_of(frames);
-    let f = Features::new(frames, settings, hop_s);
+    let f = Features::new(frames, &level, settings, hop_s);
     let mut found = f.stops();
     found.extend(f.nasals());
     Ok(merge(found, hop_s))
@@ -171,13 +179,51 @@ fn frame_is_finite(f: &AcousticFrame) -> bool {
 }
 
 /// Frame spacing: the median step between frame centres (10 ms for the analysis).
+///
+/// Regular frames have few distinct steps (the rounding of their times: 18 for the
+/// analysis' 10 minutes, two or three taking turns at a time), so the steps are counted
+/// per distinct value, the last one matched tried first and then the newest, and the
+/// median is read off the counts in value order:
+/// the value a selection gives, without copying and partitioning 60 000 numbers. Frames
+/// with many distinct steps take the selection.
 fn hop_of(frames: &[AcousticFrame]) -> f64 {
-    let mut steps: Vec<f64> = frames.windows(2).map(|w| w[1].t_s - w[0].t_s).filter(|d| *d > 0.0).collect();
-    if steps.is_empty() {
-        return 0.01;
+    let steps = || frames.windows(2).map(|w| w[1].t_s - w[0].t_s).filter(|d| *d > 0.0);
+    let mut distinct = [(0f64, 0usize); 32];
+    let (mut kinds, mut last, mut total) = (0, 0, 0);
+    'steps: for d in steps() {
+        total += 1;
+        if distinct[last].0 == d {
+            distinct[last].1 += 1;
+            continue;
+        }
+        for (k, (value, count)) in distinct[..kinds].iter_mut().enumerate().rev() {
+            if *value == d {
+                *count += 1;
+                last = k;
+                continue 'steps;
+            }
+        }
+        if kinds == distinct.len() {
+            let mut all: Vec<f64> = steps().collect();
+            let mid = all.len() / 2;
+            return *all.select_nth_unstable_by(mid, f64::total_cmp).1;
+        }
+        distinct[kinds] = (d, 1);
+        last = kinds;
+        kinds += 1;
     }
-    let mid = steps.len() / 2;
-    *steps.select_nth_unstable_by(mid, f64::total_cmp).1
+    let distinct = &mut distinct[..kinds];
+    distinct.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    // The step at index total / 2 in value order: the first value whose count, with
+    // those of the smaller values, passes that index.
+    let mut through = 0;
+    for &(value, count) in distinct.iter() {
+        through += count;
+        if through > total / 2 {
+            return value;
+        }
+    }
+    0.01
 }
 
 /// Per-frame features the two rules share.
@@ -196,12 +242,11 @@ struct Features<'a> {
 }
 
 impl<'a> Features<'a> {
-    fn new(frames: &'a [AcousticFrame], s: &'a DetectorSettings, hop_s: f64) -> Self {
+    fn new(frames: &'a [AcousticFrame], level: &[f64], s: &'a DetectorSettings, hop_s: f64) -> Self {
         let n = frames.len();
-        let level: Vec<f64> = frames.iter().map(|f| f.level_db).collect();
         let w = (s.reference_window_s / hop_s).round() as usize;
-        let peak_db = sliding_max(&level, w);
-        let floor_db = noise_floor_db(&level);
+        let peak_db = sliding_max(level, w);
+        let floor_db = noise_floor_db(level);
         let mut gap = vec![false; n];
         let mut bar = vec![false; n];
         let mut deep_db = vec![0.0; n];
@@ -328,26 +373,47 @@ fn runs(mask: &[bool], max_hole: usize) -> Vec<(usize, usize)> {
     out
 }
 
-/// Maximum of `x` over `[i - w, i + w]` for every `i` (monotonic deque, O(n)).
+/// Maximum of `x` over `[i - w, i + w]` (clipped to the data) for every `i`, by the van
+/// Herk–Gil-Werman scheme: in blocks of 2w + 1 values, the running maximum from each
+/// block's start (`ahead`) and the one back from its end (`behind`). A window of that
+/// length spans one block or the end of one and the start of the next, so its maximum
+/// is the larger of `behind` at its first value and `ahead` at its last; clipped
+/// windows start a block or end in the last one. Three branch-free passes of `max` (a
+/// monotonic queue branched unpredictably on every value).
 fn sliding_max(x: &[f64], w: usize) -> Vec<f64> {
     let n = x.len();
-    let mut out = vec![0.0; n];
-    let mut dq: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
-    let mut next = 0;
-    for (i, o) in out.iter_mut().enumerate() {
-        while next < n && next <= i + w {
-            while dq.back().is_some_and(|&b| x[b] <= x[next]) {
-                dq.pop_back();
-            }
-            dq.push_back(next);
-            next += 1;
-        }
-        while dq.front().is_some_and(|&f| f + w < i) {
-            dq.pop_front();
-        }
-        *o = x[*dq.front().expect("window holds at least frame i")];
+    if n == 0 {
+        return Vec::new();
     }
-    out
+    let w = w.min(n);
+    let block = 2 * w + 1;
+    let mut ahead = x.to_vec();
+    let mut behind = x.to_vec();
+    for b in ahead.chunks_mut(block) {
+        for i in 1..b.len() {
+            b[i] = b[i].max(b[i - 1]);
+        }
+    }
+    for b in behind.chunks_mut(block) {
+        for i in (1..b.len()).rev() {
+            b[i - 1] = b[i - 1].max(b[i]);
+        }
+    }
+    let last_block = (n - 1) / block;
+    (0..n)
+        .map(|i| {
+            let hi = (i + w).min(n - 1);
+            if i < w {
+                // Clipped at the start: the window starts block 0 and ends inside it.
+                ahead[hi]
+            } else if hi == n - 1 && (i - w) / block == last_block {
+                // Clipped at the end, inside the last block.
+                behind[i - w]
+            } else {
+                behind[i - w].max(ahead[hi])
+            }
+        })
+        .collect()
 }
 
 /// The recording's noise floor: its 10th-percentile frame level.
@@ -383,15 +449,56 @@ mod tests {
 
     #[test]
     fn sliding_max_matches_naive() {
-        let x: Vec<f64> = (0..50).map(|i| ((i * 37) % 11) as f64 - (i as f64) * 0.1).collect();
-        for w in [0, 1, 3, 10, 60] {
-            let fast = sliding_max(&x, w);
-            for (i, &got) in fast.iter().enumerate() {
-                let lo = i.saturating_sub(w);
-                let hi = (i + w).min(x.len() - 1);
-                let naive = x[lo..=hi].iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                assert_eq!(got, naive, "w {w} i {i}");
+        // Every length up to 50 with every reach up to past the length, so windows clip at
+        // the start, at the end and at both, and the last block is short or whole.
+        let data: Vec<f64> = (0..50).map(|i| ((i * 37) % 11) as f64 - (i as f64) * 0.1).collect();
+        for n in 0..=data.len() {
+            let x = &data[..n];
+            for w in (0..=n + 2).chain([60, usize::MAX]) {
+                let fast = sliding_max(x, w);
+                assert_eq!(fast.len(), n);
+                for (i, &got) in fast.iter().enumerate() {
+                    let lo = i.saturating_sub(w);
+                    let hi = i.saturating_add(w).min(n - 1);
+                    let naive = x[lo..=hi].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    assert_eq!(got, naive, "n {n} w {w} i {i}");
+                }
             }
+        }
+    }
+
+    fn frames_at(times: &[f64]) -> Vec<AcousticFrame> {
+        times
+            .iter()
+            .map(|&t_s| AcousticFrame {
+                t_s,
+                level_db: -20.0,
+                periodicity: 0.0,
+                f0_hz: 0.0,
+                centroid_khz: 1.0,
+                high_band_ratio: 0.1,
+                kind: SegmentKind::Silence,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn hop_is_the_median_step() {
+        // The median by sorting every step, for reference.
+        let naive = |times: &[f64]| {
+            let mut steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
+            steps.sort_by(f64::total_cmp);
+            steps.get(steps.len() / 2).copied().unwrap_or(0.01)
+        };
+        // Analysis-like times (a few distinct steps from rounding), a repeated time, a
+        // gap, irregular times (more distinct steps than are counted), and no steps.
+        let regular: Vec<f64> = (0..60_000).map(|i| (i as f64 + 0.5) * 0.01).collect();
+        let mut gappy = regular.clone();
+        gappy[100] = gappy[99];
+        gappy.drain(2000..2400);
+        let irregular: Vec<f64> = (0..500).map(|i| (i as f64).powf(1.3) * 0.01).collect();
+        for times in [&regular[..], &gappy, &irregular, &[0.5, 0.5, 0.5], &[1.0, 2.0, 4.0, 8.0]] {
+            assert_eq!(hop_of(&frames_at(times)), naive(times), "{:?}", &times[..times.len().min(4)]);
         }
     }
 

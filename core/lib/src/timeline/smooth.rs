@@ -464,10 +464,16 @@ fn fast_exp(x: f32) -> f32 {
     // `max` maps NaN to −80 too; `keep` zeroes both that and the true underflow.
     let keep = if x >= -80.0 { 1.0 } else { 0.0 };
     let y = x.max(-80.0) * std::f32::consts::LOG2_E;
-    // floor without a libm call: truncate, then step down for negative fractions.
-    let t = y as i32;
-    let n = t - i32::from((t as f32) > y);
-    let f = y - n as f32;
+    // floor without a libm call or a float-to-int conversion (whose saturation costs
+    // half a dozen instructions a lane): adding 1.5 · 2^23 rounds y (|y| < 116) to an
+    // integer, which then sits in the low bits of the sum; one step down where that
+    // rounded up.
+    const ROUND: f32 = 12_582_912.0;
+    let shifted = y + ROUND;
+    let rounded = shifted - ROUND;
+    let up = rounded > y;
+    let n = (shifted.to_bits() as i32 - ROUND.to_bits() as i32) - i32::from(up);
+    let f = y - (rounded - if up { 1.0 } else { 0.0 });
     // 2^f on [0, 1): minimax cubic.
     let p = 1.0 + f * (0.695_976_1 + f * (0.224_940_4 + f * 0.079_083_5));
     keep * f32::from_bits(((n + 127) as u32) << 23) * p
@@ -565,6 +571,32 @@ mod tests {
         assert!(worst < 2e-4, "relative error {worst}");
         assert_eq!(fast_exp(-100.0), 0.0);
         assert_eq!(fast_exp(0.0), 1.0);
+    }
+
+    #[test]
+    fn fast_exp_floor_matches_truncation() {
+        // The rounding-constant floor against the plain one (truncate, step down for
+        // negative fractions), bit for bit, over every input the filters can pass.
+        let reference = |x: f32| {
+            let keep = if x >= -80.0 { 1.0 } else { 0.0 };
+            let y = x.max(-80.0) * std::f32::consts::LOG2_E;
+            let t = y as i32;
+            let n = t - i32::from((t as f32) > y);
+            let f = y - n as f32;
+            let p = 1.0 + f * (0.695_976_1 + f * (0.224_940_4 + f * 0.079_083_5));
+            keep * f32::from_bits(((n + 127) as u32) << 23) * p
+        };
+        let grid = (0..=900_000).map(|i| -(i as f32) * 1e-4);
+        let edges =
+            [-0.0, f32::NAN, f32::NEG_INFINITY, -80.0, -80.000_01, -1e-30, -0.5 / std::f32::consts::LOG2_E];
+        // Inputs whose scaled value lands on or next to an integer, where the floor steps.
+        let steps = (0..=116).flat_map(|k| {
+            let x = -(k as f32) * std::f32::consts::LN_2;
+            [x, f32::from_bits(x.to_bits() + 1), f32::from_bits(x.to_bits().saturating_sub(1))]
+        });
+        for x in grid.chain(edges).chain(steps) {
+            assert_eq!(fast_exp(x).to_bits(), reference(x).to_bits(), "{x}");
+        }
     }
 
     #[test]
