@@ -93,6 +93,22 @@ test('every corpus file through every facade entry point: a result or an Error w
           const samples = decoded.samples();
           finite(name, 'decoded samples', samples);
           const result = attempt(name, 'analyze(decoded)', () => analyzer.analyze(samples, decoded.sample_rate_hz));
+          // The worker's call: the same samples analysed where they are, in WASM memory.
+          const inPlace = attempt(name, 'analyze_decoded_with_progress', () =>
+            analyzer.analyze_decoded_with_progress(decoded, () => undefined),
+          );
+          if (!result !== !inPlace) problems.push(`${name}: only one of the copied and the in-place analyses failed`);
+          if (result && inPlace) {
+            const same = (a: ArrayLike<number>, b: ArrayLike<number>) =>
+              a.length === b.length && Array.from(a).every((v, i) => Object.is(v, b[i]));
+            const columns = (r: typeof result) =>
+              [r.pulses_t_s(), r.pulses_mean_khz(), r.pulses_variance_khz2(), r.segments_end_s(), r.segments_kind()];
+            const [a, b] = [columns(result), columns(inPlace)];
+            if (!a.every((col, i) => same(col, b[i]!))) {
+              problems.push(`${name}: the in-place analysis differs from the copied samples'`);
+            }
+          }
+          inPlace?.free();
           if (result) {
             finite(name, 'pulse means', result.pulses_mean_khz());
             const p = wasm.Prediction.predict(result, model);

@@ -19,7 +19,7 @@
 // loaded file's stages from the samples or the Blob it keeps, so every handle comes from one instance.
 
 import type * as Full from '../pkg/lipsurf_wasm.js';
-import type { AnalysisResult, Analyzer, Animation, Model, ModelView, Prediction } from '../pkg/lipsurf_wasm.js';
+import type { AnalysisResult, Analyzer, Animation, DecodedWav, Model, ModelView, Prediction } from '../pkg/lipsurf_wasm.js';
 import type * as Lite from '../pkg/lipsurf_wasm_lite.js';
 import {
   assertNever,
@@ -129,8 +129,24 @@ interface WavBlob {
   frames: number;
 }
 
-/** A file's audio: its decoded samples, or for a long WAV file the Blob they are read from. */
-type Audio = { kind: 'pcm'; pcm: PcmAudio } | { kind: 'blob'; wav: WavBlob };
+/**
+ * A file's audio: its samples in JS, the core's reading of a WAV file held in WASM memory
+ * (analysed there: its samples are copied out only for the page and the waveform, and into JS
+ * for good on a move to the full module, whose memory is another), or for a long WAV file the
+ * Blob its samples are read from.
+ */
+type Audio = { kind: 'pcm'; pcm: PcmAudio } | { kind: 'decoded'; decoded: DecodedWav } | { kind: 'blob'; wav: WavBlob };
+
+/** The samples of `audio` (not a long file's) in JS: the worker's own, or a copy out of WASM memory. */
+function pcmOf(audio: Exclude<Audio, { kind: 'blob' }>): PcmAudio {
+  if (audio.kind === 'pcm') return audio.pcm;
+  return { samples: audio.decoded.samples(), sampleRateHz: audio.decoded.sample_rate_hz };
+}
+
+/** Frees the WASM side of `audio` (a decoded WAV file's samples). */
+function freeAudio(audio: Audio): void {
+  if (audio.kind === 'decoded') audio.decoded.free();
+}
 
 /** The loaded file: its audio, its analyses (one per analysis settings), and the stages after them. */
 interface FileState {
@@ -171,7 +187,12 @@ function useFull(): Promise<void> {
     for (const a of analyzers.values()) a.free();
     analyzers.clear();
     if (file) {
-      freeFile(file);
+      if (file.audio.kind === 'decoded') {
+        const audio = file.audio;
+        file.audio = { kind: 'pcm', pcm: pcmOf(audio) };
+        freeAudio(audio);
+      }
+      freeStages(file);
       file.analyses.clear();
       file.prediction = null;
       file.animation = null;
@@ -303,8 +324,13 @@ async function readInput(audio: AudioPayload): Promise<Input> {
     const bytes = audio.wav instanceof ArrayBuffer ? audio.wav : await audio.wav.arrayBuffer();
     try {
       const decoded = api.decode_wav(new Uint8Array(bytes));
+      const rate = decoded.sample_rate_hz;
+      // An input the core analyses in blocks moves to the full module (inputOf), another memory.
+      if (!inBlocks(rate, decoded.frame_count)) {
+        return { audio: { kind: 'decoded', decoded }, source: 'wav-reader', wavReaderError: null, readMs: performance.now() - t0 };
+      }
       try {
-        const pcm = { samples: decoded.samples(), sampleRateHz: decoded.sample_rate_hz };
+        const pcm = { samples: decoded.samples(), sampleRateHz: rate };
         return { audio: { kind: 'pcm', pcm }, source: 'wav-reader', wavReaderError: null, readMs: performance.now() - t0 };
       } finally {
         decoded.free();
@@ -325,16 +351,17 @@ async function readInput(audio: AudioPayload): Promise<Input> {
  */
 async function inputOf(audio: AudioPayload): Promise<Input> {
   const input = await readInput(audio);
-  if (input.audio.kind === 'pcm' && inBlocks(input.audio.pcm)) await useFull();
+  const read = input.audio;
+  if (read.kind === 'pcm' && inBlocks(read.pcm.sampleRateHz, read.pcm.samples.length)) await useFull();
   return input;
 }
 
 /** Seconds of audio the core analyses whole (lipsurf_core::stream::DEFAULT_WHOLE_MAX_S). */
 const WHOLE_MAX_S = 1200;
 
-/** Whether the core analyses `pcm` in blocks; bad input is analysed whole and gets its messages. */
-function inBlocks(pcm: PcmAudio): boolean {
-  return pcm.sampleRateHz > 0 && pcm.samples.length > pcm.sampleRateHz * WHOLE_MAX_S;
+/** Whether the core analyses `frames` samples in blocks; bad input is analysed whole and gets its messages. */
+function inBlocks(sampleRateHz: number, frames: number): boolean {
+  return sampleRateHz > 0 && frames > sampleRateHz * WHOLE_MAX_S;
 }
 
 /** Bytes of a long file read per slice (the next slice is read while this one is analysed). */
@@ -390,6 +417,10 @@ async function analyse(id: number, audio: Audio, settingsJson: string): Promise<
   };
   const t0 = performance.now();
   if (audio.kind === 'blob') return { result: await analyseBlob(audio.wav, settingsJson, report), ms: performance.now() - t0 };
+  if (audio.kind === 'decoded') {
+    const result = analyzerFor(settingsJson).analyze_decoded_with_progress(audio.decoded, report);
+    return { result, ms: performance.now() - t0 };
+  }
   const pcm = audio.pcm;
   const long = analyseInBlocks(pcm, settingsJson, report);
   if (long) return { result: long, ms: performance.now() - t0 };
@@ -473,7 +504,7 @@ async function peaksOfBlob(wav: WavBlob, blockSamples: number): Promise<Waveform
  */
 function analyseInBlocks(pcm: PcmAudio, settingsJson: string, report: (fraction: number) => void): AnalysisResult | null {
   const n = pcm.samples.length;
-  if (!inBlocks(pcm)) return null;
+  if (!inBlocks(pcm.sampleRateHz, n)) return null;
   const blocks = blockAnalyzer(settingsJson, pcm.sampleRateHz, n);
   try {
     if (blocks.passes !== 2) return null;
@@ -489,11 +520,18 @@ function analyseInBlocks(pcm: PcmAudio, settingsJson: string, report: (fraction:
   }
 }
 
-function freeFile(f: FileState | null): void {
-  if (!f) return;
+/** Frees the analyses, prediction and animation of `f` (what a move to the full module rebuilds). */
+function freeStages(f: FileState): void {
   f.animation?.free();
   f.prediction?.value.free();
   for (const r of f.analyses.values()) r.free();
+}
+
+/** Frees all that `f` holds in WASM memory, its audio included. */
+function freeFile(f: FileState | null): void {
+  if (!f) return;
+  freeStages(f);
+  freeAudio(f.audio);
 }
 
 function currentResult(f: FileState): AnalysisResult {
@@ -542,10 +580,12 @@ async function animate(
   const timelineMs = performance.now() - t0;
   // The worker keeps its samples (for other analysis settings); the page gets a copy. A long
   // file has none here: the page decodes it for playback itself.
-  const samples =
-    extra.returnSamples && f.source === 'wav-reader' && f.audio.kind === 'pcm'
-      ? { samples: f.audio.pcm.samples.slice(), sampleRateHz: f.audio.pcm.sampleRateHz }
-      : null;
+  const audio = f.audio;
+  let samples: PcmAudio | null = null;
+  if (extra.returnSamples && f.source === 'wav-reader' && audio.kind !== 'blob') {
+    // A decoded file's samples come out of WASM memory as a new array; the worker's own are copied.
+    samples = audio.kind === 'decoded' ? pcmOf(audio) : { samples: audio.pcm.samples.slice(), sampleRateHz: audio.pcm.sampleRateHz };
+  }
   post({
     type: 'animated',
     id,
@@ -603,8 +643,16 @@ async function handle(message: ToWorker): Promise<void> {
       // The model after the samples: a move to the full module while a Blob is read frees the
       // handles taken before the await.
       const s = await inputOf(message);
-      const m = modelFor(message.model);
-      const { result, ms } = await analyse(message.id, s.audio, m.analysisSettings);
+      let m: LoadedModel;
+      let analysed: { result: AnalysisResult; ms: number };
+      try {
+        m = modelFor(message.model);
+        analysed = await analyse(message.id, s.audio, m.analysisSettings);
+      } catch (e) {
+        freeAudio(s.audio);
+        throw e;
+      }
+      const { result, ms } = analysed;
       const next: FileState = {
         audio: s.audio,
         source: s.source,
@@ -643,7 +691,13 @@ async function handle(message: ToWorker): Promise<void> {
     }
     case 'analyze': {
       const s = await inputOf(message);
-      const { result, ms } = await analyse(message.id, s.audio, '');
+      let analysed: { result: AnalysisResult; ms: number };
+      try {
+        analysed = await analyse(message.id, s.audio, '');
+      } finally {
+        freeAudio(s.audio);
+      }
+      const { result, ms } = analysed;
       try {
         post({
           type: 'analysed',
@@ -664,10 +718,12 @@ async function handle(message: ToWorker): Promise<void> {
     case 'peaks': {
       if (!file) throw new Error('no file is loaded');
       const audio = file.audio;
-      const peaks =
-        audio.kind === 'pcm'
-          ? waveformPeaks(audio.pcm.samples, audio.pcm.sampleRateHz, message.blockSamples)
-          : await peaksOfBlob(audio.wav, message.blockSamples);
+      let peaks;
+      if (audio.kind === 'blob') peaks = await peaksOfBlob(audio.wav, message.blockSamples);
+      else {
+        const pcm = pcmOf(audio);
+        peaks = waveformPeaks(pcm.samples, pcm.sampleRateHz, message.blockSamples);
+      }
       post({ type: 'peaks', id: message.id, peaks });
       break;
     }
@@ -723,10 +779,13 @@ function warmUp(): void {
   try {
     const wav = monoWav(syntheticVowel([730, 1090, 2440], WARM_SECONDS, WARM_RATE_HZ), WARM_RATE_HZ, 'pcm16');
     const decoded = api.decode_wav(new Uint8Array(wav));
-    const samples = decoded.samples();
-    decoded.free();
     const m = modelFor(null);
-    const result = analyzerFor(m.analysisSettings).analyze_with_progress(samples, WARM_RATE_HZ, () => undefined);
+    let result;
+    try {
+      result = analyzerFor(m.analysisSettings).analyze_decoded_with_progress(decoded, () => undefined);
+    } finally {
+      decoded.free();
+    }
     const prediction = api.Prediction.predict(result, m.model);
     api.Animation.build(result, prediction, '{}').free();
     prediction.free();

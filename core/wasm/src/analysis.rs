@@ -78,6 +78,28 @@ impl Analyzer {
         sample_rate_hz: u32,
         progress: &ProgressCallback,
     ) -> std::result::Result<AnalysisResult, JsError> {
+        self.analyze_reporting(samples, sample_rate_hz, progress)
+    }
+
+    /// As `analyze_with_progress`, for a file read with `decode_wav`: its samples are analysed
+    /// where they are, in WASM memory, rather than copied out to JS (`samples()`) and back in.
+    pub fn analyze_decoded_with_progress(
+        &mut self,
+        wav: &DecodedWav,
+        progress: &ProgressCallback,
+    ) -> std::result::Result<AnalysisResult, JsError> {
+        self.analyze_reporting(&wav.audio.samples, wav.audio.sample_rate_hz, progress)
+    }
+}
+
+impl Analyzer {
+    /// The progress calls' analysis of `samples`, wherever they are held.
+    fn analyze_reporting(
+        &mut self,
+        samples: &[f32],
+        sample_rate_hz: u32,
+        progress: &ProgressCallback,
+    ) -> std::result::Result<AnalysisResult, JsError> {
         let mut stop: Option<String> = None;
         let mut on_progress = |fraction: f64| match progress.call(&JsValue::NULL, fraction) {
             Ok(v) if v.as_bool() == Some(false) => {
