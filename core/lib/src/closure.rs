@@ -235,8 +235,10 @@ struct Features<'a> {
     peak_db: Vec<f64>,
     /// Closure silence per frame.
     gap: Vec<bool>,
-    /// Voice bar per frame.
-    bar: Vec<bool>,
+    /// Closure silence or voice bar, per frame.
+    sealed: Vec<bool>,
+    /// Nasal murmur per frame.
+    murmur: Vec<bool>,
     /// Depth a voiceless closure must reach below the local peak, per frame.
     deep_db: Vec<f64>,
 }
@@ -248,20 +250,29 @@ impl<'a> Features<'a> {
         let peak_db = sliding_max(level, w);
         let floor_db = noise_floor_db(level);
         let mut gap = vec![false; n];
-        let mut bar = vec![false; n];
+        let mut sealed = vec![false; n];
+        let mut murmur = vec![false; n];
         let mut deep_db = vec![0.0; n];
+        // Both rules' masks in one pass over the frames (each pass reads 3 MB for 10 min).
         for i in 0..n {
             let f = &frames[i];
             let down = peak_db[i] - f.level_db;
+            let voiced = f.kind == SegmentKind::Voiced;
             gap[i] = down >= s.gap_db;
-            bar[i] = f.kind == SegmentKind::Voiced
+            let bar = voiced
                 && down >= s.voice_bar_db
                 && down <= s.voice_bar_floor_db
                 && f.centroid_khz <= s.voice_bar_max_centroid_khz
                 && f.high_band_ratio <= s.voice_bar_max_high_band;
+            sealed[i] = gap[i] || bar;
+            murmur[i] = voiced
+                && down >= s.nasal_drop_db
+                && down <= s.nasal_floor_db
+                && f.centroid_khz <= s.nasal_max_centroid_khz
+                && (s.nasal_min_high_band..=s.nasal_max_high_band).contains(&f.high_band_ratio);
             deep_db[i] = s.deep_db.min(peak_db[i] - floor_db - 3.0).max(s.gap_db);
         }
-        Features { frames, s, hop_s, peak_db, gap, bar, deep_db }
+        Features { frames, s, hop_s, peak_db, gap, sealed, murmur, deep_db }
     }
 
     fn start_of(&self, i: usize) -> f64 {
@@ -279,9 +290,8 @@ impl<'a> Features<'a> {
     /// Rule 1: sealed stretch (silence or voice bar) + bilabial burst.
     fn stops(&self) -> Vec<TimeRange> {
         let (fr, s, n) = (self.frames, self.s, self.frames.len());
-        let sealed: Vec<bool> = (0..n).map(|i| self.gap[i] || self.bar[i]).collect();
         let mut out = Vec::new();
-        for (i0, i1) in runs(&sealed, 0) {
+        for (i0, i1) in runs(&self.sealed, 0) {
             if i1 + 2 >= n {
                 continue;
             }
@@ -332,19 +342,8 @@ impl<'a> Features<'a> {
     /// Rule 2: /m/ murmur, extended through a voiceless closure right after it.
     fn nasals(&self) -> Vec<TimeRange> {
         let (fr, s, n) = (self.frames, self.s, self.frames.len());
-        let murmur: Vec<bool> = (0..n)
-            .map(|i| {
-                let f = &fr[i];
-                let down = self.peak_db[i] - f.level_db;
-                self.voiced(i)
-                    && down >= s.nasal_drop_db
-                    && down <= s.nasal_floor_db
-                    && f.centroid_khz <= s.nasal_max_centroid_khz
-                    && (s.nasal_min_high_band..=s.nasal_max_high_band).contains(&f.high_band_ratio)
-            })
-            .collect();
         let mut out = Vec::new();
-        for (i0, mut i1) in runs(&murmur, 1) {
+        for (i0, mut i1) in runs(&self.murmur, 1) {
             if ((i1 - i0 + 1) as f64) * self.hop_s < s.nasal_min_s {
                 continue;
             }
