@@ -153,6 +153,8 @@ impl StockhamFft {
             let (x, y): (&[f32], &mut [f32]) = if in_a { (&*a, &mut *b) } else { (&*b, &mut *a) };
             let (x, y) = (x.split_at(n), y.split_at_mut(n));
             match pass.radix {
+                4 if pass.stride == 1 => self.first_pass(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3)),
+                8 if pass.stride == 1 => self.first_pass(pass, x, y, dft8),
                 4 => self.pass(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3)),
                 8 => self.pass(pass, x, y, dft8),
                 2 => self.pass(pass, x, y, |[a0, a1]| [a0 + a1, a0 - a1]),
@@ -208,6 +210,39 @@ impl StockhamFft {
                         *yr.get_unchecked_mut(o) = v.re;
                         *yi.get_unchecked_mut(o) = v.im;
                     }
+                }
+            }
+        }
+    }
+
+    /// [`pass`](Self::pass) for the first pass (stride 1), whose loop over `q` has a single
+    /// iteration: here the loop over `p` is the inner one, so that it vectorises (its loads
+    /// are `R` runs of consecutive inputs, its stores and twiddles interleaved by `R`).
+    #[inline(never)]
+    fn first_pass<const R: usize>(
+        &self,
+        pass: &Pass,
+        (xr, xi): (&[f32], &[f32]),
+        (yr, yi): (&mut [f32], &mut [f32]),
+        dft: impl Fn([C; R]) -> [C; R],
+    ) {
+        let m = pass.len / R;
+        let n = pass.len;
+        // Input p + t·m and output R·p + u are < n for p < m, t and u < R.
+        assert!(pass.stride == 1 && R * m == n && [xr.len(), xi.len(), yr.len(), yi.len()] == [n; 4]);
+        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + (R - 1) * m];
+        for p in 0..m {
+            // SAFETY: in bounds by the assertion above.
+            let c = dft(std::array::from_fn(|t| unsafe {
+                C::new(*xr.get_unchecked(p + t * m), *xi.get_unchecked(p + t * m))
+            }));
+            for u in 0..R {
+                // Row 0's twiddles are exactly 1: multiplying by them changes no value.
+                let v = if u == 0 { c[0] } else { c[u] * unsafe { *tw.get_unchecked((R - 1) * p + u - 1) } };
+                // SAFETY: as above.
+                unsafe {
+                    *yr.get_unchecked_mut(R * p + u) = v.re;
+                    *yi.get_unchecked_mut(R * p + u) = v.im;
                 }
             }
         }
