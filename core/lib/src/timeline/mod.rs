@@ -393,7 +393,7 @@ fn lerp(a: Pose, b: Pose, f: f32) -> Pose {
     [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f, a[2] + (b[2] - a[2]) * f, a[3] + (b[3] - a[3]) * f]
 }
 
-/// A pulse as a point of the track: its centre and its (median-filtered) pose.
+/// A pulse as a point of the track: its centre and its pose (clamped to range).
 #[derive(Debug, Clone, Copy)]
 struct Knot {
     t_s: f64,
@@ -430,7 +430,7 @@ pub fn build_timeline(
     settings: &TimelineSettings,
 ) -> Result<Timeline> {
     settings.validate()?;
-    validate_analysis(analysis, pulse_params)?;
+    let knots = checked_knots(analysis, pulse_params)?;
     let fps = settings.fps;
     let duration_s = analysis.duration_s;
     let audio_frames = ((duration_s * fps - 1e-9).ceil().max(1.0)) as usize;
@@ -440,7 +440,6 @@ pub fn build_timeline(
         )));
     }
 
-    let knots = sorted_knots(analysis, pulse_params);
     let spans = speech_spans(analysis, settings);
     let utterances: Vec<TimeRange> = spans.iter().map(|s| TimeRange::new(s.start_s, s.end_s)).collect();
     let placed = place_spans(spans, &knots, settings);
@@ -479,7 +478,10 @@ fn frames_for(duration_s: f64, fps: f64) -> usize {
     }
 }
 
-fn validate_analysis(analysis: &Analysis, pulse_params: &[MouthParams]) -> Result<()> {
+/// The pulses as knots at their centres, in time order, with values clamped to range;
+/// checks the analysis on the way (one pass over the pulses and their mouth values for
+/// both: 3.5 MB for 10 minutes).
+fn checked_knots(analysis: &Analysis, pulse_params: &[MouthParams]) -> Result<Vec<Knot>> {
     let bad = |m: String| Err(Error::InvalidInput(m));
     if !(analysis.duration_s.is_finite() && analysis.duration_s >= 0.0) {
         return bad(format!("duration_s must be a finite, non-negative number, got {}", analysis.duration_s));
@@ -491,6 +493,8 @@ fn validate_analysis(analysis: &Analysis, pulse_params: &[MouthParams]) -> Resul
             analysis.pulses.len()
         ));
     }
+    let mut knots: Vec<Knot> = Vec::with_capacity(analysis.pulses.len());
+    let mut in_order = true;
     for (i, (p, m)) in analysis.pulses.iter().zip(pulse_params).enumerate() {
         if !(p.t_s.is_finite() && p.period_s.is_finite() && p.period_s >= 0.0) {
             return bad(format!(
@@ -507,31 +511,23 @@ fn validate_analysis(analysis: &Analysis, pulse_params: &[MouthParams]) -> Resul
         if m.to_array().iter().any(|x| !x.is_finite()) {
             return bad(format!("pulse {i}: mouth values must be finite, got {m:?}"));
         }
+        let t_s = p.t_s + 0.5 * p.period_s;
+        in_order &= knots.last().is_none_or(|before| before.t_s <= t_s);
+        knots.push(Knot {
+            t_s,
+            pose: clamp_params(*m).to_array(),
+            guide: [p.mean_khz as f32, p.variance_khz2 as f32],
+        });
     }
     for (i, s) in analysis.segments.iter().enumerate() {
         if !(s.start_s.is_finite() && s.end_s.is_finite() && s.start_s <= s.end_s) {
             return bad(format!("segment {i}: {}-{} s is not a time range", s.start_s, s.end_s));
         }
     }
-    Ok(())
-}
-
-/// Pulses as knots at their centres, in time order, with values clamped to range.
-fn sorted_knots(analysis: &Analysis, pulse_params: &[MouthParams]) -> Vec<Knot> {
-    let mut knots: Vec<Knot> = analysis
-        .pulses
-        .iter()
-        .zip(pulse_params)
-        .map(|(p, m)| Knot {
-            t_s: p.t_s + 0.5 * p.period_s,
-            pose: clamp_params(*m).to_array(),
-            guide: [p.mean_khz as f32, p.variance_khz2 as f32],
-        })
-        .collect();
-    if !knots.windows(2).all(|w| w[0].t_s <= w[1].t_s) {
+    if !in_order {
         crate::order::sort_by_key(&mut knots, |k| k.t_s);
     }
-    knots
+    Ok(knots)
 }
 
 /// Runs of non-silent segments, clipped to the audio, without the ones too short to
@@ -603,19 +599,15 @@ fn place_spans(spans: Vec<Span>, knots: &[Knot], settings: &TimelineSettings) ->
         .map(|(span, first, last)| {
             let lo = knots.partition_point(|k| k.t_s < span.start_s);
             let hi = knots.partition_point(|k| k.t_s <= span.end_s);
-            let raw: Vec<Pose> = knots[lo..hi].iter().map(|k| k.pose).collect();
-            let filtered = smooth::median_filter(&raw, settings.median_pulses);
-            let span_knots: Vec<Knot> = knots[lo..hi]
-                .iter()
-                .zip(filtered)
-                .map(|(k, pose)| Knot { t_s: k.t_s, pose, guide: k.guide })
-                .collect();
-            let track = Track::new(&span_knots, &span, settings);
+            let span_knots = &knots[lo..hi];
+            let raw: Vec<Pose> = span_knots.iter().map(|k| k.pose).collect();
+            let poses = smooth::median_filter(&raw, settings.median_pulses);
+            let track = Track::new(span_knots, &poses, &span, settings);
             let box_poses: Vec<Pose> =
                 (first..=last).map(|k| track.frame_average(k as f64 / fps, fps)).collect();
             let guided = settings.hold_s > 0.0 || settings.median_hold_s > 0.0;
             let held = if guided && !span_knots.is_empty() {
-                let guides = smooth::frame_guides(&span_knots_guides(&span_knots), first, last, fps);
+                let guides = smooth::frame_guides(span_knots, first, last, fps);
                 // Under two frames either side (below 22.5 fps at the default), a median of
                 // three frames spans 250 ms or more: longer than the short sounds the
                 // robust hold must keep, so the guides are used as they are.
@@ -642,14 +634,12 @@ fn place_spans(spans: Vec<Span>, knots: &[Knot], settings: &TimelineSettings) ->
         .collect()
 }
 
-/// Knot times and guides, for the frame-guide averaging.
-fn span_knots_guides(knots: &[Knot]) -> Vec<(f64, [f32; 2])> {
-    knots.iter().map(|k| (k.t_s, k.guide)).collect()
-}
-
 /// The mouth inside one span as a continuous function of time.
 struct Track<'a> {
+    /// The span's knots, in time order (their times are used), and their poses after
+    /// the pulse median (apart, so the knots are not copied per span).
     knots: &'a [Knot],
+    poses: &'a [Pose],
     span: &'a Span,
     settings: &'a TimelineSettings,
     /// Per unvoiced segment of the span (in order of start), the latest end up to it, so
@@ -658,7 +648,7 @@ struct Track<'a> {
 }
 
 impl<'a> Track<'a> {
-    fn new(knots: &'a [Knot], span: &'a Span, settings: &'a TimelineSettings) -> Self {
+    fn new(knots: &'a [Knot], poses: &'a [Pose], span: &'a Span, settings: &'a TimelineSettings) -> Self {
         let unvoiced_reach_s = span
             .unvoiced
             .iter()
@@ -667,7 +657,7 @@ impl<'a> Track<'a> {
                 Some(*reach)
             })
             .collect();
-        Track { knots, span, settings, unvoiced_reach_s }
+        Track { knots, poses, span, settings, unvoiced_reach_s }
     }
 
     /// Average of the track over the frame interval around `t_s`, clipped to the span,
@@ -700,22 +690,24 @@ impl<'a> Track<'a> {
     fn at(&self, t_s: f64, cursor: &mut usize, unvoiced_segments: &[(f64, f64)]) -> Pose {
         let s = self.settings;
         let unvoiced = s.unvoiced.to_array();
-        let Some(first) = self.knots.first() else { return unvoiced };
+        let (Some(first), Some(&first_pose)) = (self.knots.first(), self.poses.first()) else {
+            return unvoiced;
+        };
         let voiced = if t_s <= first.t_s {
-            first.pose
+            first_pose
         } else {
             while *cursor + 1 < self.knots.len() && self.knots[*cursor + 1].t_s <= t_s {
                 *cursor += 1;
             }
-            let a = self.knots[*cursor];
-            match self.knots.get(*cursor + 1) {
-                None => a.pose,
-                Some(b) => {
-                    let gap = b.t_s - a.t_s;
-                    let x = if gap > 0.0 { (t_s - a.t_s) / gap } else { 1.0 };
+            let (a_s, a) = (self.knots[*cursor].t_s, self.poses[*cursor]);
+            match (self.knots.get(*cursor + 1), self.poses.get(*cursor + 1)) {
+                (Some(&Knot { t_s: b_s, .. }), Some(&b)) => {
+                    let gap = b_s - a_s;
+                    let x = if gap > 0.0 { (t_s - a_s) / gap } else { 1.0 };
                     let f = if gap <= s.max_pulse_gap_s { x } else { hermite01(x) };
-                    lerp(a.pose, b.pose, f as f32)
+                    lerp(a, b, f as f32)
                 }
+                _ => a,
             }
         };
         let w = self.unvoiced_weight(t_s, unvoiced_segments);

@@ -19,6 +19,8 @@
 //!   change the new sound holds the majority. Weighing frames by how close their moments
 //!   are keeps short sounds whose moments differ clearly from their neighbours'.
 
+use super::Knot;
+
 /// Median of each parameter over a window of `window` values (odd; 1 leaves the data as
 /// is). Near the ends the window shrinks symmetrically so the filter stays centred.
 pub(crate) fn median_filter(values: &[[f32; 4]], window: usize) -> Vec<[f32; 4]> {
@@ -126,32 +128,27 @@ pub(crate) fn smooth_symmetric(values: &[[f32; 4]], taps: &[f32]) -> Vec<[f32; 4
 /// Per frame `first..=last`, the mean spectral moments of the pulses within 50 ms (or
 /// half a frame, if longer) of the frame time, which averages out the pulse-to-pulse
 /// scatter of the moments; `None` where the frame's own interval holds no pulse (an
-/// unvoiced stretch or a pause, which the hold filter leaves alone). `knots` are
-/// (time, moments) in time order.
-pub(crate) fn frame_guides(
-    knots: &[(f64, [f32; 2])],
-    first: usize,
-    last: usize,
-    fps: f64,
-) -> Vec<Option<[f32; 2]>> {
+/// unvoiced stretch or a pause, which the hold filter leaves alone). `knots` are in
+/// time order.
+pub(super) fn frame_guides(knots: &[Knot], first: usize, last: usize, fps: f64) -> Vec<Option<[f32; 2]>> {
     let reach = (0.5 / fps).max(0.05);
     let (mut lo, mut hi) = (0, 0);
     let mut sum = [0f64; 2];
     (first..=last)
         .map(|k| {
             let t = k as f64 / fps;
-            while hi < knots.len() && knots[hi].0 <= t + reach {
-                sum[0] += f64::from(knots[hi].1[0]);
-                sum[1] += f64::from(knots[hi].1[1]);
+            while hi < knots.len() && knots[hi].t_s <= t + reach {
+                sum[0] += f64::from(knots[hi].guide[0]);
+                sum[1] += f64::from(knots[hi].guide[1]);
                 hi += 1;
             }
-            while lo < hi && knots[lo].0 < t - reach {
-                sum[0] -= f64::from(knots[lo].1[0]);
-                sum[1] -= f64::from(knots[lo].1[1]);
+            while lo < hi && knots[lo].t_s < t - reach {
+                sum[0] -= f64::from(knots[lo].guide[0]);
+                sum[1] -= f64::from(knots[lo].guide[1]);
                 lo += 1;
             }
             let half = 0.5 / fps;
-            let own = knots[lo..hi].iter().any(|x| (x.0 - t).abs() <= half);
+            let own = knots[lo..hi].iter().any(|x| (x.t_s - t).abs() <= half);
             own.then(|| {
                 let n = (hi - lo) as f64;
                 [(sum[0] / n) as f32, (sum[1] / n) as f32]
@@ -619,8 +616,8 @@ mod tests {
         let mut sparse = guides.clone();
         sparse[10] = None;
         assert_eq!(hold_filter(&values, &sparse, 4.0, 0.1)[10], values[10]);
-        let knots = [(0.0, [1.0f32, 1.0]), (0.1, [2.0, 2.0])];
-        let g = frame_guides(&knots, 0, 6, 60.0);
+        let knot = |t_s, g| Knot { t_s, pose: [0.0; 4], guide: [g; 2] };
+        let g = frame_guides(&[knot(0.0, 1.0), knot(0.1, 2.0)], 0, 6, 60.0);
         assert_eq!(g[0], Some([1.0, 1.0]));
         assert_eq!(g[1], None, "no pulse within the frame's own interval");
         assert_eq!(g[3], None, "50 ms from both pulses");
