@@ -295,9 +295,7 @@ pub(crate) fn median_hold(
                 *wj = hj * tap * guide_weight((d0 * d0 + d1 * d1) * inv_s2);
             }
             let half = 0.5 * wk.iter().sum::<f32>();
-            for (o, s) in out[r + q * stride].iter_mut().zip(&sorted) {
-                *o = s.lower_weighted_median(&w, q.wrapping_sub(reach), half);
-            }
+            out[r + q * stride] = lower_weighted_medians(&sorted, &w, q.wrapping_sub(reach), half);
         }
     }
     out
@@ -357,23 +355,32 @@ impl SortedWindow {
             self.len -= 1;
         }
     }
+}
 
-    /// The first value at which the weights, added in ascending order of value, reach
-    /// `half`: the lower weighted median. The weight of position `q` is `w[q - first]`
-    /// (wrapping: `first` is below 0 near the start). Rounding can leave the last sum a
-    /// hair short of `half` only when the last entry holds the rest of the weight, so
-    /// the last value answers then.
-    fn lower_weighted_median(&self, w: &[f32], first: usize, half: f32) -> f32 {
-        let e = &self.entries[..self.len];
-        let mut acc = 0f32;
-        for &(x, q) in e {
-            acc += w[(q as usize).wrapping_sub(first)];
-            if acc >= half {
-                return x;
-            }
+/// Per parameter, the first value at which the weights, added in ascending order of
+/// value, reach `half`: the lower weighted median. The weight of position `q` is
+/// `w[q - first]` (wrapping: `first` is below 0 near the start). Rounding can leave the
+/// last sum a hair short of `half` only when the last entry holds the rest of the
+/// weight, so the last value answers then.
+///
+/// The four windows hold the same frames (each in its own order), so their sums run
+/// side by side over the whole window and the answer is where each stops being below
+/// `half` (the weights are not negative, so the sums only grow): four independent
+/// chains of additions and no exit branch to mispredict, where one early-exit scan per
+/// parameter waited on each addition and mispredicted its end. The same additions in
+/// the same order as the scan, so the same answer.
+fn lower_weighted_medians(sorted: &[SortedWindow; 4], w: &[f32], first: usize, half: f32) -> [f32; 4] {
+    let len = sorted[0].len;
+    debug_assert!(len > 0 && sorted.iter().all(|s| s.len == len));
+    let mut acc = [0f32; 4];
+    let mut below = [0usize; 4];
+    for k in 0..len {
+        for p in 0..4 {
+            acc[p] += w[(sorted[p].entries[k].1 as usize).wrapping_sub(first)];
+            below[p] += usize::from(acc[p] < half);
         }
-        e.last().map_or(0.0, |x| x.0)
     }
+    std::array::from_fn(|p| sorted[p].entries[below[p].min(len.saturating_sub(1))].0)
 }
 
 /// Weight of a vote in [`median_hold`] at squared moment distance `x` (in units of the
