@@ -145,17 +145,13 @@ fn key(out: &mut Text, name: &str) {
     out.bytes(b"\":");
 }
 
-/// `,"jaw":…,"flare":…,"edges":…,"corners":…` (keys as constant byte strings: this
-/// runs for every pulse and frame).
+/// `,"jaw":…,"flare":…,"edges":…,"corners":…` (keys as constant byte strings, each
+/// written with its number: this runs for every pulse and frame).
 fn push_params(out: &mut Text, p: MouthParams) {
-    out.bytes(b",\"jaw\":");
-    out.trimmed::<4>(f64::from(p.jaw));
-    out.bytes(b",\"flare\":");
-    out.trimmed::<4>(f64::from(p.flare));
-    out.bytes(b",\"edges\":");
-    out.trimmed::<4>(f64::from(p.edges));
-    out.bytes(b",\"corners\":");
-    out.trimmed::<4>(f64::from(p.corners));
+    out.field::<4>(b",\"jaw\":", f64::from(p.jaw));
+    out.field::<4>(b",\"flare\":", f64::from(p.flare));
+    out.field::<4>(b",\"edges\":", f64::from(p.edges));
+    out.field::<4>(b",\"corners\":", f64::from(p.corners));
 }
 
 /// The lipsurf-timeline JSON document (one record per line). Without a timeline it is
@@ -203,16 +199,11 @@ pub fn timeline_json(
     }
     out.bytes(b"\n],\n\"pulses\":[");
     for (i, p) in analysis.pulses.iter().enumerate() {
-        out.bytes(if i == 0 { b"\n  {\"t_s\":" } else { b",\n  {\"t_s\":" });
-        out.trimmed::<6>(p.t_s);
-        out.bytes(b",\"period_s\":");
-        out.trimmed::<6>(p.period_s);
-        out.bytes(b",\"f0_hz\":");
-        out.trimmed::<3>(p.f0_hz);
-        out.bytes(b",\"mean_khz\":");
-        out.trimmed::<6>(p.mean_khz);
-        out.bytes(b",\"variance_khz2\":");
-        out.trimmed::<6>(p.variance_khz2);
+        out.field::<6>(if i == 0 { b"\n  {\"t_s\":" } else { b",\n  {\"t_s\":" }, p.t_s);
+        out.field::<6>(b",\"period_s\":", p.period_s);
+        out.field::<3>(b",\"f0_hz\":", p.f0_hz);
+        out.field::<6>(b",\"mean_khz\":", p.mean_khz);
+        out.field::<6>(b",\"variance_khz2\":", p.variance_khz2);
         if let Some(params) = pulse_params {
             push_params(&mut out, params[i]);
         }
@@ -225,8 +216,7 @@ pub fn timeline_json(
         out.trimmed::<6>(t.fps);
         out.bytes(b",\n\"frames\":[");
         for (i, f) in t.frames.iter().enumerate() {
-            out.bytes(if i == 0 { b"\n  {\"t_s\":" } else { b",\n  {\"t_s\":" });
-            out.trimmed::<6>(f.t_s);
+            out.field::<6>(if i == 0 { b"\n  {\"t_s\":" } else { b",\n  {\"t_s\":" }, f.t_s);
             push_params(&mut out, f.params);
             out.push(b'}');
         }

@@ -71,14 +71,22 @@ impl Text {
     /// them; this keeps the output parseable regardless).
     #[inline(always)]
     pub(crate) fn fixed<const D: usize>(&mut self, x: f64) {
-        self.decimal::<D>(x, false);
+        self.decimal::<D>(b"", x, false);
     }
 
     /// Append `x` rounded to at most `D` decimals, without trailing zeros (`0.5`, `12`,
     /// `0.0333`): the shortest text that reads back to the rounded value.
     #[inline(always)]
     pub(crate) fn trimmed<const D: usize>(&mut self, x: f64) {
-        self.decimal::<D>(x, true);
+        self.decimal::<D>(b"", x, true);
+    }
+
+    /// Append the bytes `key` (a JSON key with its punctuation), then `x` as
+    /// [`Text::trimmed`] writes it, with one check of the room for both: the JSON records
+    /// are mostly such pairs.
+    #[inline(always)]
+    pub(crate) fn field<const D: usize>(&mut self, key: &[u8], x: f64) {
+        self.decimal::<D>(key, x, true);
     }
 
     /// Append a non-negative integer.
@@ -88,9 +96,10 @@ impl Text {
         self.len += n;
     }
 
-    /// `D` is a constant, so the divisions by powers of ten compile to multiplications.
+    /// `prefix`, then `x` to `D` decimals. `D` is a constant, so the divisions by powers
+    /// of ten compile to multiplications.
     #[inline(always)]
-    fn decimal<const D: usize>(&mut self, x: f64, trim: bool) {
+    fn decimal<const D: usize>(&mut self, prefix: &[u8], x: f64, trim: bool) {
         const { assert!(D <= 9, "at most nine decimals") };
         // Round half away from zero. `as u64` truncates, so adding 0.5 to the magnitude
         // rounds without a call into libm.
@@ -98,6 +107,7 @@ impl Text {
         // One test for huge values and for infinities and NaN (which fail every comparison).
         let ordinary = magnitude < 4.0e18;
         if !ordinary {
+            self.bytes(prefix);
             return self.large::<D>(x, trim);
         }
         debug_assert!((0.5..4.0e18).contains(&magnitude));
@@ -124,7 +134,9 @@ impl Text {
         let negative = scaled != 0 && x < 0.0;
         let int_end = usize::from(negative) + digits(int);
         let len = int_end + if places > 0 { places + 1 } else { 0 };
-        let buf = self.room(NUMBER_ROOM);
+        let room = self.room(prefix.len() + NUMBER_ROOM);
+        room[..prefix.len()].write_copy_of_slice(prefix);
+        let buf = &mut room[prefix.len()..];
         // Every byte the text's length covers is written: the sign place (a digit
         // overwrites it when there is no sign), the integer, the point, all D decimals.
         buf[0].write(b'-');
@@ -143,7 +155,7 @@ impl Text {
         if i == 1 {
             decimals[0].write(b'0' + f as u8);
         }
-        self.len += len;
+        self.len += prefix.len() + len;
     }
 
     /// Magnitudes far outside anything an export holds, correct rather than fast; and
@@ -154,7 +166,7 @@ impl Text {
         if x.is_finite() {
             self.push_str(&format!("{:.*}", D, x));
         } else {
-            self.decimal::<D>(0.0, trim);
+            self.decimal::<D>(b"", 0.0, trim);
         }
     }
 
@@ -333,6 +345,19 @@ mod tests {
                 assert_eq!(trimmed(x, d), trim_reference(&got), "{x:e} to at most {d} places");
             }
         }
+    }
+
+    #[test]
+    fn fields_are_key_and_trimmed_number() {
+        let mut t = Text::with_capacity(0);
+        for x in [0.25, -3.0, 1e300, f64::NAN, 12.345_678_9] {
+            t.field::<4>(b",\"k\":", x);
+        }
+        let mut want = String::new();
+        for x in ["0.25", "-3", &format!("{:.4}", 1e300), "0", "12.3457"] {
+            want.push_str(&format!(",\"k\":{x}"));
+        }
+        assert_eq!(t.into_string(), want);
     }
 
     #[test]
