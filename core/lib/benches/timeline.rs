@@ -18,6 +18,18 @@
 //! timeline 30 fps 10.3–12.7 -> 10.9–11.7 ms, JSON export 9.4–12.6 -> 6.9–7.8 ms,
 //! timeline + rhubarb-json + csv 12.2–14.9 -> 11.5–11.6 ms, timeline + lipsurf json
 //! 20.7–22.4 -> 19.0–20.9 ms (at load 5.5–6: 22.4–25.6 -> 20.8–21.6).
+//!
+//! Then the closure detector read the frames once or twice instead of five times (block
+//! maxima for the local peak, the hop from counts of the few distinct steps), the knots
+//! were checked as they were built and no longer copied per span, the robust hold's four
+//! weighted medians ran side by side, fast_exp lost its saturating conversion, and the
+//! export writer checked its room once per key and number. Instructions (callgrind):
+//! timeline 97.2M -> about 88M, JSON export 94.2M -> under 79.6M. The machine was busier
+//! than before (the same old binary gave 24–32 ms for the last row); old and new
+//! binaries alternately, CPU time, load 1–2: timeline + lipsurf json 23.8–32.2 -> 18.8–21.4
+//! ms; at load 4–6: timeline 15.4–16.6 -> 10.9–13.7, JSON export 9.6–11.2 -> 6.4–8.1,
+//! timeline + rhubarb-json + csv 16.0–16.8 -> 14.5–15.4, timeline + lipsurf json
+//! 23.6–28.7 -> 20.5–21.2 ms. Outputs byte-identical throughout.
 
 #[path = "support/cpu_time.rs"]
 mod cpu_time;
