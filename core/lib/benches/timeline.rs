@@ -24,7 +24,7 @@
 //! were checked as they were built and no longer copied per span, the robust hold's four
 //! weighted medians ran side by side, fast_exp lost its saturating conversion, and the
 //! export writer checked its room once per key and number. Instructions (callgrind):
-//! timeline 97.2M -> about 88M, JSON export 94.2M -> under 79.6M. The machine was busier
+//! timeline 97.2M -> 92.6M, JSON export 94.2M -> 74.2M per call. The machine was busier
 //! than before (the same old binary gave 24–32 ms for the last row); old and new
 //! binaries alternately, CPU time, load 1–2: timeline + lipsurf json 23.8–32.2 -> 18.8–21.4
 //! ms; at load 4–6: timeline 15.4–16.6 -> 10.9–13.7, JSON export 9.6–11.2 -> 6.4–8.1,
