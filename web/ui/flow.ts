@@ -146,13 +146,12 @@ export function mountFlow(options: FlowOptions): Flow {
     exportStatus: element('export-status', HTMLElement),
   };
   const engine = options.engine;
-  // The renderer's instance (and its lazy compile) waits until the analysis worker is ready:
-  // the worker's start needs the main thread (it delivers the compiled module), and that start is
-  // the page's path to interactive.
-  const mouth = engine
-    .whenReady()
-    .catch(() => undefined)
-    .then(() => MouthCanvas.create(el.mouth, 256));
+  // Start-up work of the page's own (the renderer's instance and its lazy compile, the saved
+  // models' IndexedDB read) waits until the analysis worker is ready, or has failed to start:
+  // the worker's start needs the main thread (it delivers the compiled module), and that
+  // start is the page's path to interactive.
+  const workerStarted = engine.whenReady().catch(() => undefined);
+  const mouth = workerStarted.then(() => MouthCanvas.create(el.mouth, 256));
   const player = new Player();
   let current: Current | null = null;
   let mouthCanvas: MouthCanvas | null = null;
@@ -342,11 +341,7 @@ export function mountFlow(options: FlowOptions): Flow {
     el.model.value = still ? selected : 'builtin';
     if (!still) void reanimate();
   }
-  // After the worker's start, for the same reason as the renderer (an IndexedDB open and a read).
-  void engine
-    .whenReady()
-    .catch(() => undefined)
-    .then(refreshSavedModels);
+  void workerStarted.then(refreshSavedModels);
   onModelsChanged(() => void refreshSavedModels());
 
   el.modelFile.addEventListener('change', async () => {
