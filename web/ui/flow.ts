@@ -21,6 +21,7 @@ import {
 } from './lipsurf.ts';
 import { Player, outputContextTime, type PlaybackAnchor } from './player.ts';
 import { readInSlicesByWorker } from './wav-pcm.ts';
+import { ReadoutCanvas } from './views/readout.ts';
 import { listModels, onModelsChanged, type StoredModel } from './model-store.ts';
 
 export interface FlowOptions {
@@ -133,6 +134,7 @@ export function mountFlow(options: FlowOptions): Flow {
     pause: element('pause', HTMLButtonElement),
     rate: element('rate', HTMLSelectElement),
     readout: element('readout', HTMLOutputElement),
+    readoutView: element('readout-view', HTMLCanvasElement),
     model: element('model', HTMLSelectElement),
     modelFile: element('model-file', HTMLInputElement),
     fps: element('fps', HTMLSelectElement),
@@ -159,6 +161,11 @@ export function mountFlow(options: FlowOptions): Flow {
   const models = new Map<string, string>();
   let lastFrame = -1;
   let lastReadout = '';
+  /** The readout's one text node, rewritten in place (setting `value` makes a new node each frame). */
+  const readoutText = document.createTextNode('');
+  el.readout.replaceChildren(readoutText);
+  /** What the readout shows on screen: its text on a canvas (views/readout.ts says why). */
+  const readoutView = new ReadoutCanvas(el.readoutView);
   /** The model the last timeline was built with. */
   let shownModel: ModelJson = null;
   let videoStopLate_s: number | null = null;
@@ -246,7 +253,8 @@ export function mountFlow(options: FlowOptions): Flow {
       `${t.toFixed(3)} s · jaw ${pose.jaw.toFixed(3)} · flare ${pose.flare.toFixed(3)} · ` +
       `edges ${pose.edges.toFixed(3)} · corners ${pose.corners.toFixed(3)}`;
     if (text !== lastReadout) {
-      el.readout.value = text;
+      readoutText.data = text;
+      readoutView.show(text);
       el.readout.dataset['frame'] = String(k);
       el.readout.dataset['timeS'] = String(t);
       // When the time was read: lets a check compare it with the audio clock at that instant.

@@ -92,6 +92,19 @@ export function indexOfPulse(pulses: Int32Array, i: number): number {
   return lo < pulses.length && pulses[lo] === i ? lo : -1;
 }
 
+/** How far the current-pulse marker reaches from its centre, CSS px (paint.ts: a ring of radius 6, a 2 px line). */
+export const MARKER_REACH_PX = 7;
+
+/**
+ * Whether the current-pulse marker at (x, y) crosses the edge of `area` and so is drawn clipped
+ * to it. Most markers lie inside: they are drawn without a clip, which costs the canvas a saved
+ * state (some 0.7 KB of the page's garbage-collected heap) each time.
+ */
+export function markerCrossesEdge(area: Rect, x: number, y: number): boolean {
+  const r = MARKER_REACH_PX;
+  return x - r < area.x || y - r < area.y || x + r > area.x + area.width || y + r > area.y + area.height;
+}
+
 /** A serial number per track object (the views never change a track in place). */
 const trackSerials = new WeakMap<object, number>();
 let nextTrackSerial = 1;

@@ -9,7 +9,7 @@
 import type { ModelViewColumns, SurfaceTrack } from '../../shared/protocol.ts';
 import type { Axis, Margins, Range, Rect } from '../plot.ts';
 import { soundColor, SOUND_WORDS, PARAMS } from './colors.ts';
-import { axisOf, indexOfPulse, innerArea, linearMap, padded, placeTrack, pulseAt, trackKey } from './geometry.ts';
+import { axisOf, indexOfPulse, innerArea, linearMap, markerCrossesEdge, padded, placeTrack, pulseAt, trackKey } from './geometry.ts';
 
 export const MOMENT_MARGINS: Margins = { left: 52, right: 16, top: 14, bottom: 40 };
 
@@ -101,8 +101,8 @@ export interface MomentPlanePlan {
   edges: Float32Array;
   clusters: ClusterPlan[];
   track: TrackPlan;
-  /** The pulse sounding at the current time, or null (a pause, or no track). */
-  current: { x: number; y: number; pulse: number } | null;
+  /** The pulse sounding at the current time, or null (a pause, or no track); `clip`: its marker crosses the area's edge. */
+  current: { x: number; y: number; pulse: number; clip: boolean } | null;
   hover: HoverInfo | null;
 }
 
@@ -249,7 +249,11 @@ export function momentPlaneOverlay(
   if (track && input.current_s !== null) {
     const i = pulseAt(track.t_s, track.period_s, input.current_s);
     const k = i >= 0 ? indexOfPulse(plan.track.pulse, i) : -1;
-    if (k >= 0) current = { x: plan.track.points[2 * k]!, y: plan.track.points[2 * k + 1]!, pulse: i };
+    if (k >= 0) {
+      const x = plan.track.points[2 * k]!;
+      const y = plan.track.points[2 * k + 1]!;
+      current = { x, y, pulse: i, clip: markerCrossesEdge(plan.area, x, y) };
+    }
   }
   const hover = input.pointer ? hitTest(plan, input, input.pointer.x, input.pointer.y) : null;
   return { current, hover };

@@ -6,7 +6,7 @@
 import type { ModelViewColumns, SurfaceTrack } from '../../shared/protocol.ts';
 import type { Rect } from '../plot.ts';
 import type { ParamName } from './colors.ts';
-import { pulseAt } from './geometry.ts';
+import { MARKER_REACH_PX, pulseAt } from './geometry.ts';
 import { momentPlaneOverlay, momentPlanePlan, type MomentPlanePlan } from './momentPlane.ts';
 import {
   paintHeatMapOverlay,
@@ -28,9 +28,10 @@ import {
 
 type Ctx2D = CanvasRenderingContext2D;
 
-/** The box of the current-pulse marker (paint.ts: a ring of radius 6 with a 2 px line). */
+/** The box of the current-pulse marker, with 2 px to spare. */
 function markerBox(at: { x: number; y: number }): Rect {
-  return { x: at.x - 9, y: at.y - 9, width: 18, height: 18 };
+  const r = MARKER_REACH_PX + 2;
+  return { x: at.x - r, y: at.y - r, width: 2 * r, height: 2 * r };
 }
 
 /**
@@ -61,6 +62,11 @@ function queuePlan(job: () => void): void {
  */
 class LayeredCanvas<P extends { width: number; height: number }> {
   private readonly layer = document.createElement('canvas');
+  /**
+   * The canvas' 2-D context, asked for once: each getContext call allocates in the page's
+   * garbage-collected heap (some 0.2 KB), which in every playback frame adds up to collections.
+   */
+  private ctx: Ctx2D | null | undefined;
   private current: P | null = null;
   /** A plan made ahead for the changed data (queuePlan), with the CSS size it was made for. */
   private ahead: { plan: P; width: number; height: number } | null = null;
@@ -213,7 +219,7 @@ class LayeredCanvas<P extends { width: number; height: number }> {
     } else {
       this.current = this.refreshOverlay(this.current);
     }
-    const ctx = this.canvas.getContext('2d');
+    const ctx = (this.ctx ??= this.canvas.getContext('2d'));
     if (!ctx) return;
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     const next = this.overlayBounds(this.current);

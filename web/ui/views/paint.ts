@@ -9,6 +9,7 @@ import type { MomentPlanePlan } from './momentPlane.ts';
 import type { TimelinePlan } from './timelineView.ts';
 import { rasterizeTrack, rgbaOf, type TrackRasterInput } from '../../shared/track-raster.ts';
 import type { TrackRasterSource } from './rasters.ts';
+import { GlyphSprites } from './readout.ts';
 
 type Ctx = CanvasRenderingContext2D | OffscreenCanvasRenderingContext2D;
 
@@ -178,7 +179,20 @@ function track(ctx: Ctx, points: Float32Array, runStarts: readonly number[], ink
   dots(ctx, points, ink.radius);
 }
 
-function marker(ctx: Ctx, x: number, y: number): void {
+/**
+ * The current-pulse marker, clipped to `area` when the plan says it crosses the edge (a clip
+ * needs a saved state, which the canvas allocates: most markers are drawn without).
+ */
+function marker(ctx: Ctx, at: { x: number; y: number; clip: boolean }, area: Rect): void {
+  if (at.clip) {
+    ctx.save();
+    clipTo(ctx, area);
+  }
+  ring(ctx, at.x, at.y);
+  if (at.clip) ctx.restore();
+}
+
+function ring(ctx: Ctx, x: number, y: number): void {
   ctx.beginPath();
   ctx.arc(x, y, 6, 0, 2 * Math.PI);
   ctx.fillStyle = INK.currentRing;
@@ -268,12 +282,7 @@ function tooltip(ctx: Ctx, plan: { width: number; height: number }, x: number, y
 }
 
 export function paintMomentPlaneOverlay(ctx: Ctx, plan: MomentPlanePlan): void {
-  if (plan.current) {
-    ctx.save();
-    clipTo(ctx, plan.area);
-    marker(ctx, plan.current.x, plan.current.y);
-    ctx.restore();
-  }
+  if (plan.current) marker(ctx, plan.current, plan.area);
   const h = plan.hover;
   if (h) {
     ctx.beginPath();
@@ -299,6 +308,7 @@ function imageCanvas(nx: number, ny: number, rgba: Uint8ClampedArray): Offscreen
 
 export function paintHeatMapStatic(ctx: Ctx, plan: HeatMapPlan, rasters?: TrackRasterSource): void {
   const { area } = plan;
+  valueLabelSprites(globalThis.devicePixelRatio || 1); // made here, not in a playback frame
   ctx.fillStyle = INK.background;
   ctx.fillRect(0, 0, plan.width, plan.height);
   ctx.fillStyle = INK.area;
@@ -345,18 +355,36 @@ function cssOf(rgb: readonly [number, number, number]): string {
   return `rgb(${rgb[0]}, ${rgb[1]}, ${rgb[2]})`;
 }
 
+/** Height of a heat map's value label, CSS px (the sprite's cell: the text's bottom on its bottom). */
+const VALUE_LABEL_PX = 16;
+let valueLabels: GlyphSprites | null = null;
+
+/**
+ * The value labels' sprites at a device scale, shared by the four maps: a value is drawn from
+ * its sprite, as fillText of a new string in every frame allocates in the page's
+ * garbage-collected heap (some 203 labels: −1.00 to 1.00, −0.00 and the dash).
+ */
+function valueLabelSprites(scale: number): GlyphSprites {
+  if (!valueLabels || valueLabels.scale !== scale) {
+    valueLabels = new GlyphSprites(FONT, '#222', scale, VALUE_LABEL_PX, 'bottom');
+    // All of them at once, in the static repaint that calls this first (before playback).
+    const labels = ['–', '-0.00'];
+    for (let k = -100; k <= 100; k++) labels.push((k / 100).toFixed(2));
+    valueLabels.prepare(labels);
+  }
+  return valueLabels;
+}
+
 export function paintHeatMapOverlay(ctx: Ctx, plan: HeatMapPlan): void {
   if (!plan.current) return;
-  ctx.save();
-  clipTo(ctx, plan.area);
-  marker(ctx, plan.current.x, plan.current.y);
-  ctx.restore();
+  marker(ctx, plan.current, plan.area);
   const v = plan.current.value;
-  ctx.fillStyle = '#222';
-  ctx.font = FONT;
-  ctx.textAlign = 'right';
-  ctx.textBaseline = 'bottom';
-  ctx.fillText(Number.isFinite(v) ? v.toFixed(2) : '–', plan.area.x + plan.area.width, plan.area.y - 4);
+  // The scale LayeredCanvas draws at (getTransform() would allocate a matrix each frame).
+  const labels = valueLabelSprites(globalThis.devicePixelRatio || 1);
+  const s = labels.sprite(Number.isFinite(v) ? v.toFixed(2) : '–');
+  const right = plan.area.x + plan.area.width;
+  const bottom = plan.area.y - 4;
+  labels.draw(ctx, s, right - s.width, bottom - VALUE_LABEL_PX);
 }
 
 export function paintTimelineStatic(ctx: Ctx, plan: TimelinePlan): void {

@@ -5,7 +5,7 @@
 import type { ModelViewColumns, SurfaceTrack } from '../../shared/protocol.ts';
 import type { Axis, Margins, Rect } from '../plot.ts';
 import { heatColor, PARAMS, type ParamName, type Rgb } from './colors.ts';
-import { axisOf, indexOfPulse, innerArea, linearMap, placeTrack, pulseAt, trackKey, type PlacedTrack } from './geometry.ts';
+import { axisOf, indexOfPulse, innerArea, linearMap, markerCrossesEdge, placeTrack, pulseAt, trackKey, type PlacedTrack } from './geometry.ts';
 
 export const HEAT_MARGINS: Margins = { left: 40, right: 40, top: 20, bottom: 30 };
 
@@ -37,7 +37,8 @@ export interface HeatMapPlan {
   runStarts: number[];
   /** Names the track's points (geometry.ts trackKey): the four heat maps of a file share them. */
   trackKey: string;
-  current: { x: number; y: number; value: number } | null;
+  /** The current pulse; `clip`: its marker crosses the area's edge (geometry.ts markerCrossesEdge). */
+  current: { x: number; y: number; value: number; clip: boolean } | null;
   /** The scale: `colors` run evenly from -1 (bottom) to +1 (top). */
   colorBar: { rect: Rect; ticks: { value: number; px: number; label: string }[]; colors: Rgb[] };
 }
@@ -80,7 +81,9 @@ export function heatMapCurrent(plan: HeatMapPlan, input: HeatMapInput): HeatMapP
   const k = i >= 0 ? indexOfPulse(plan.pulse, i) : -1;
   if (k < 0) return null;
   const p = PARAMS.indexOf(input.param);
-  return { x: plan.track[2 * k]!, y: plan.track[2 * k + 1]!, value: track.values[4 * i + p] ?? NaN };
+  const x = plan.track[2 * k]!;
+  const y = plan.track[2 * k + 1]!;
+  return { x, y, value: track.values[4 * i + p] ?? NaN, clip: markerCrossesEdge(plan.area, x, y) };
 }
 
 /**
