@@ -40,10 +40,18 @@ impl Plan {
     }
 
     fn process(&self, buf: &mut [Complex<f32>], scratch: &mut [Complex<f32>]) {
+        self.process_prefix(buf, scratch, buf.len());
+    }
+
+    /// `process`, when only bins `0..n_out` are wanted (the rest of `buf` is then unspecified).
+    fn process_prefix(&self, buf: &mut [Complex<f32>], scratch: &mut [Complex<f32>], n_out: usize) {
         #[cfg(not(target_arch = "wasm32"))]
-        self.fft.process_with_scratch(buf, scratch);
+        {
+            let _ = n_out;
+            self.fft.process_with_scratch(buf, scratch);
+        }
         #[cfg(target_arch = "wasm32")]
-        self.fft.process(buf, scratch);
+        self.fft.process_prefix(buf, scratch, n_out);
     }
 }
 
@@ -101,12 +109,14 @@ impl RealPairFft {
     /// transforms of the power spectra |A|² (real part) and |B|² (imaginary part) — that is,
     /// the circular autocorrelations of a and b, times N.
     pub fn autocorrelate(&mut self) {
-        self.autocorrelate_inspecting(|_| ());
+        let n = self.buf.len();
+        self.autocorrelate_inspecting(n, |_| ());
     }
 
-    /// [`autocorrelate`](Self::autocorrelate), showing `inspect` the power spectra on the
-    /// way: bins 0 ≤ k ≤ N/2, |A|² in the real parts and |B|² in the imaginary ones.
-    pub fn autocorrelate_inspecting(&mut self, inspect: impl FnOnce(&[Complex<f32>])) {
+    /// [`autocorrelate`](Self::autocorrelate) for lags `0..lags` only (the rest of the output
+    /// is unspecified), showing `inspect` the power spectra on the way: bins 0 ≤ k ≤ N/2,
+    /// |A|² in the real parts and |B|² in the imaginary ones.
+    pub fn autocorrelate_inspecting(&mut self, lags: usize, inspect: impl FnOnce(&[Complex<f32>])) {
         let n = self.buf.len();
         for k in 0..=n / 2 {
             let (a, b) = self.split(k);
@@ -117,7 +127,7 @@ impl RealPairFft {
         for k in n / 2 + 1..n {
             self.buf[k] = self.buf[n - k];
         }
-        self.inverse.process(&mut self.buf, &mut self.scratch);
+        self.inverse.process_prefix(&mut self.buf, &mut self.scratch, lags);
     }
 
     /// The buffer after [`autocorrelate`](Self::autocorrelate).

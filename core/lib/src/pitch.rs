@@ -232,7 +232,8 @@ impl PitchTracker {
                 }
                 rest.fill(Complex::new(0.0, 0.0));
                 self.fft.forward();
-                self.fft.autocorrelate_inspecting(|power| fractions = peak_shares(power));
+                let lags = self.ac.len();
+                self.fft.autocorrelate_inspecting(lags, |power| fractions = peak_shares(power));
             }
             for (slot, prep) in pair.iter().enumerate() {
                 let Some(prep) = prep else { continue };

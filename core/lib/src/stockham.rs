@@ -135,7 +135,17 @@ impl StockhamFft {
     /// The input is split into the scratch, the passes alternate between the scratch and
     /// the buffer's own memory, and the result is interleaved back.
     pub fn process(&self, buf: &mut [C], scratch: &mut [C]) {
+        self.process_prefix(buf, scratch, self.n);
+    }
+
+    /// [`process`](Self::process) when only bins `0..n_out` of the result are wanted (the
+    /// pitch tracker reads 86 lags of a 384-point autocorrelation): those bins get exactly
+    /// the values `process` gives them, the rest of `buf` is left unspecified. A last pass of
+    /// radix 3 on a single row (each output bin below its stride the sum of three inputs)
+    /// computes only the bins wanted, and only those are interleaved back.
+    pub fn process_prefix(&self, buf: &mut [C], scratch: &mut [C], n_out: usize) {
         let n = self.n;
+        let n_out = n_out.min(n);
         assert!(buf.len() == n && scratch.len() >= n, "FFT buffer lengths");
         // The kernels are the forward transform's; the inverse is conj(FFT(conj(x))).
         let sign = if self.forward { 1.0 } else { -1.0 };
@@ -149,10 +159,12 @@ impl StockhamFft {
         let b = as_floats(buf);
         let mut in_a = true;
         let mut roots_at = 0;
-        for pass in &self.passes {
+        for (k, pass) in self.passes.iter().enumerate() {
             let (x, y): (&[f32], &mut [f32]) = if in_a { (&*a, &mut *b) } else { (&*b, &mut *a) };
             let (x, y) = (x.split_at(n), y.split_at_mut(n));
+            let prefix_only = k + 1 == self.passes.len() && pass.len == pass.radix && n_out <= pass.stride;
             match pass.radix {
+                3 if prefix_only => last_pass_prefix(pass, x, y, n_out, dft3),
                 4 if pass.stride == 1 => self.first_pass(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3)),
                 8 if pass.stride == 1 => self.first_pass(pass, x, y, dft8),
                 4 => self.pass(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3)),
@@ -167,10 +179,12 @@ impl StockhamFft {
             in_a = !in_a;
         }
         if !in_a {
-            a.copy_from_slice(b); // the result is in the buffer's memory, still split
+            // The result is in the buffer's memory, still split.
+            a[..n_out].copy_from_slice(&b[..n_out]);
+            a[n..n + n_out].copy_from_slice(&b[n..n + n_out]);
         }
         let (ar, ai) = a.split_at(n);
-        for ((z, &r), &i) in buf.iter_mut().zip(ar).zip(ai) {
+        for ((z, &r), &i) in buf[..n_out].iter_mut().zip(ar).zip(ai) {
             *z = C::new(r, sign * i);
         }
     }
@@ -276,6 +290,28 @@ impl StockhamFft {
     }
 }
 
+/// Bins `0..n_out` (at most the stride) of a last pass on a single row (`len` = `R`): bin q
+/// is the butterfly's output 0 (untwiddled) on inputs `q + stride·t`, as in
+/// [`StockhamFft::pass`]; the other outputs are not computed.
+#[inline(never)]
+fn last_pass_prefix<const R: usize>(
+    pass: &Pass,
+    (xr, xi): (&[f32], &[f32]),
+    (yr, yi): (&mut [f32], &mut [f32]),
+    n_out: usize,
+    dft: impl Fn([C; R]) -> [C; R],
+) {
+    let s = pass.stride;
+    assert!(pass.len == R && n_out <= s && xr.len() == R * s && xi.len() == R * s);
+    for (q, (r, i)) in yr[..n_out].iter_mut().zip(&mut yi[..n_out]).enumerate() {
+        // SAFETY: q + s·t < s·R = the length of x, by the assertion above.
+        let c = dft(std::array::from_fn(|t| unsafe {
+            C::new(*xr.get_unchecked(q + s * t), *xi.get_unchecked(q + s * t))
+        }));
+        (*r, *i) = (c[0].re, c[0].im);
+    }
+}
+
 /// `n` complex numbers as their `2n` floats.
 fn as_floats(z: &mut [C]) -> &mut [f32] {
     // SAFETY: num_complex::Complex<f32> is #[repr(C)] { re: f32, im: f32 }: two floats, no
@@ -376,6 +412,31 @@ mod tests {
             let peak = theirs.iter().map(|z| z.norm()).fold(0.0f32, f32::max);
             for (a, b) in ours.iter().zip(&theirs) {
                 assert!((a - b).norm() <= 2e-6 * peak * (n as f32).log2(), "n {n}: {a} vs {b}");
+            }
+        }
+    }
+
+    /// A prefix of the bins is exactly those bins of the whole transform, whether or not the
+    /// last pass is cut short.
+    #[test]
+    fn a_prefix_has_the_whole_transforms_bits() {
+        for (n, n_out) in
+            [(384usize, 86), (384, 128), (384, 129), (384, 384), (96, 5), (256, 40), (6, 2), (3, 1)]
+        {
+            for direction in [FftDirection::Forward, FftDirection::Inverse] {
+                let fft = StockhamFft::new(n, direction);
+                let mut whole = signal(n);
+                let mut prefix = whole.clone();
+                let mut scratch = vec![C::new(0.0, 0.0); n];
+                fft.process(&mut whole, &mut scratch);
+                fft.process_prefix(&mut prefix, &mut scratch, n_out);
+                for k in 0..n_out {
+                    assert_eq!(
+                        (prefix[k].re.to_bits(), prefix[k].im.to_bits()),
+                        (whole[k].re.to_bits(), whole[k].im.to_bits()),
+                        "n {n} prefix {n_out} {direction:?} bin {k}"
+                    );
+                }
             }
         }
     }
