@@ -37,6 +37,10 @@ pub struct StockhamFft {
     forward: bool,
     passes: Vec<Pass>,
     twiddles: Vec<C>,
+    /// The first pass's twiddles again, by column and split (the real parts of u = 1 for
+    /// every p, their imaginary parts, then u = 2 …): its loop over p loads four of them at
+    /// once, where rows of complex numbers would be gathered a float at a time.
+    first_twiddles: Vec<f32>,
     /// ω_r^k (k < r) of each pass with a radix above 4, in pass order.
     roots: Vec<C>,
 }
@@ -110,7 +114,15 @@ impl StockhamFft {
                 roots.extend((0..pass.radix).map(|k| root(k, pass.radix)));
             }
         }
-        StockhamFft { n, forward, passes, twiddles, roots }
+        let mut first_twiddles = Vec::new();
+        if let Some(&Pass { radix, len, twiddle_at, .. }) = passes.first() {
+            let row = |p: usize| &twiddles[twiddle_at + (radix - 1) * p..][..radix - 1];
+            for u in 1..radix {
+                first_twiddles.extend((0..len / radix).map(|p| row(p)[u - 1].re));
+                first_twiddles.extend((0..len / radix).map(|p| row(p)[u - 1].im));
+            }
+        }
+        StockhamFft { n, forward, passes, twiddles, first_twiddles, roots }
     }
 
     pub fn len(&self) -> usize {
@@ -231,7 +243,8 @@ impl StockhamFft {
 
     /// [`pass`](Self::pass) for the first pass (stride 1), whose loop over `q` has a single
     /// iteration: here the loop over `p` is the inner one, so that it vectorises (its loads
-    /// are `R` runs of consecutive inputs, its stores and twiddles interleaved by `R`).
+    /// are `R` runs of consecutive inputs, as are its twiddles (by column, see
+    /// `first_twiddles`); its stores are interleaved by `R`).
     #[inline(never)]
     fn first_pass<const R: usize>(
         &self,
@@ -244,7 +257,8 @@ impl StockhamFft {
         let n = pass.len;
         // Input p + t·m and output R·p + u are < n for p < m, t and u < R.
         assert!(pass.stride == 1 && R * m == n && [xr.len(), xi.len(), yr.len(), yi.len()] == [n; 4]);
-        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + (R - 1) * m];
+        // Real parts of column u at 2(u − 1)·m + p, imaginary parts m further on.
+        let tw = &self.first_twiddles[..2 * (R - 1) * m];
         for p in 0..m {
             // SAFETY: in bounds by the assertion above.
             let c = dft(std::array::from_fn(|t| unsafe {
@@ -252,7 +266,11 @@ impl StockhamFft {
             }));
             for u in 0..R {
                 // Row 0's twiddles are exactly 1: multiplying by them changes no value.
-                let v = if u == 0 { c[0] } else { c[u] * unsafe { *tw.get_unchecked((R - 1) * p + u - 1) } };
+                // SAFETY: 2(u − 1)·m + m + p < 2(R − 1)·m for u < R and p < m.
+                let w = |u: usize| unsafe {
+                    C::new(*tw.get_unchecked(2 * (u - 1) * m + p), *tw.get_unchecked((2 * u - 1) * m + p))
+                };
+                let v = if u == 0 { c[0] } else { c[u] * w(u) };
                 // SAFETY: as above.
                 unsafe {
                     *yr.get_unchecked_mut(R * p + u) = v.re;
