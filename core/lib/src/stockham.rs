@@ -178,9 +178,9 @@ impl StockhamFft {
             match pass.radix {
                 3 if prefix_only => last_pass_prefix(pass, x, y, n_out, dft3),
                 4 if pass.stride == 1 => self.first_pass(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3)),
-                8 if pass.stride == 1 => self.first_pass(pass, x, y, dft8),
+                // A radix 8 is only ever the first pass's (see `new`).
+                8 => self.first_pass(pass, x, y, dft8),
                 4 => self.pass(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3)),
-                8 => self.pass(pass, x, y, dft8),
                 2 => self.pass(pass, x, y, |[a0, a1]| [a0 + a1, a0 - a1]),
                 3 => self.pass(pass, x, y, dft3),
                 r => {
