@@ -113,7 +113,6 @@ impl Analyzer {
             return Err(cancelled());
         }
         self.resample_input(samples, sample_rate_hz)?;
-        dc_block(&mut self.x_analysis);
         if !progress(0.25) {
             return Err(cancelled());
         }
@@ -154,9 +153,11 @@ impl Analyzer {
         Ok(self.input_resampler.as_ref().expect("designed above"))
     }
 
+    /// The input at the analysis rate, DC-blocked on the way (the operations of
+    /// [`dc_block_from`] from the start of the signal).
     fn resample_input(&mut self, samples: &[f32], rate: u32) -> Result<()> {
         let mut out = std::mem::take(&mut self.x_analysis);
-        self.input_resampler(rate)?.process(samples, &mut out);
+        self.input_resampler(rate)?.process_blocking_dc(samples, &mut out, true);
         self.x_analysis = out;
         Ok(())
     }
@@ -404,12 +405,9 @@ fn dominant_polarity(x: &[f32], period: f64) -> f32 {
 }
 
 /// One-pole DC blocker (−3 dB near 8 Hz at 10 kHz): a DC offset must not move the moments.
-fn dc_block(x: &mut [f32]) {
-    dc_block_from(x, None, 0.0);
-}
-
-/// [`dc_block`] continuing from a previous block's last input and output (`None` at the
-/// start: the first sample is its own predecessor); returns the state after `x`.
+/// Over a block, continuing from a previous block's last input and output (`None` at the
+/// start: the first sample is its own predecessor); returns the state after `x`. (The whole
+/// signal's is run by [`Resampler::process_blocking_dc`] as it resamples.)
 pub(crate) fn dc_block_from(x: &mut [f32], prev_in: Option<f32>, prev_out: f32) -> (Option<f32>, f32) {
     let Some(mut prev_in) = prev_in.or(x.first().copied()) else {
         return (None, prev_out);
@@ -495,6 +493,21 @@ mod tests {
     /// What the float compares the check replaced say of `v`.
     fn refused(v: f32) -> bool {
         v.is_nan() || v.abs() > MAX_ABS_SAMPLE
+    }
+
+    #[test]
+    fn dc_blocking_while_resampling_gives_the_bits_of_blocking_after() {
+        let x: Vec<f32> =
+            (0..30_011).map(|i| ((i * 7919 % 2003) as f32 / 1001.0 - 1.0) * 0.8 + 0.1).collect();
+        for rate in [44_100, 48_000, 16_000, ANALYSIS_RATE_HZ] {
+            let r = Resampler::new(rate, ANALYSIS_RATE_HZ, 4_000.0).unwrap();
+            let (mut fused, mut apart) = (Vec::new(), Vec::new());
+            r.process_blocking_dc(&x, &mut fused, true);
+            r.process(&x, &mut apart);
+            dc_block_from(&mut apart, None, 0.0);
+            assert_eq!(fused.len(), apart.len());
+            assert!(fused.iter().zip(&apart).all(|(g, w)| g.to_bits() == w.to_bits()), "{rate} Hz");
+        }
     }
 
     #[test]

@@ -155,9 +155,28 @@ impl Resampler {
 
     /// Resample a whole signal; samples outside it count as zero.
     pub fn process(&self, input: &[f32], out: &mut Vec<f32>) {
+        self.process_blocking_dc(input, out, false);
+    }
+
+    /// [`process`](Self::process), then (when `dc_block`) the analysis' one-pole DC blocker
+    /// `y[j] = (x[j] − x[j−1]) + 0.995·y[j−1]` (the first output its own predecessor) on each
+    /// output as it is made: the filter's serial chain then overlaps the dot products, where
+    /// a pass of its own afterwards waits on it sample by sample. The same operations as
+    /// `analysis::dc_block_from` after `process`, so the same bits.
+    pub fn process_blocking_dc(&self, input: &[f32], out: &mut Vec<f32>, dc_block: bool) {
+        let mut prev: Option<(f32, f32)> = None;
+        let post = |v: f32| {
+            if !dc_block {
+                return v;
+            }
+            let (prev_in, prev_out) = prev.unwrap_or((v, 0.0));
+            let y = v - prev_in + 0.995 * prev_out;
+            prev = Some((v, y));
+            y
+        };
         out.clear();
         if self.up == self.down {
-            out.extend_from_slice(input);
+            out.extend(input.iter().copied().map(post));
             return;
         }
         out.resize(self.output_len(input.len()), 0.0);
@@ -165,19 +184,19 @@ impl Resampler {
         {
             if std::arch::is_x86_feature_detected!("avx") {
                 // SAFETY: the CPU supports AVX (checked above).
-                unsafe { self.run_avx(input, out) };
+                unsafe { self.run_avx(input, out, post) };
                 return;
             }
         }
-        self.run(input, out, dot);
+        self.run(input, out, dot, post);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
-    unsafe fn run_avx(&self, input: &[f32], out: &mut [f32]) {
+    unsafe fn run_avx(&self, input: &[f32], out: &mut [f32], post: impl FnMut(f32) -> f32) {
         // SAFETY (closure): only reached on CPUs with AVX; `run` passes equal lengths that are
         // a multiple of 16 (the taps).
-        self.run(input, out, |a, b| unsafe { x86::dot16_avx(a, b) });
+        self.run(input, out, |a, b| unsafe { x86::dot16_avx(a, b) }, post);
     }
 
     /// Calls `visit(start, row)` for outputs 0..n: the input index of the output's first
@@ -207,12 +226,18 @@ impl Resampler {
     /// The polyphase loop. Windows that lie inside the input are read in place; only the
     /// few at either edge are copied into a zero-padded scratch window.
     #[inline(always)]
-    fn run(&self, input: &[f32], out: &mut [f32], kernel: impl Fn(&[f32], &[f32]) -> f32) {
+    fn run(
+        &self,
+        input: &[f32],
+        out: &mut [f32],
+        kernel: impl Fn(&[f32], &[f32]) -> f32,
+        mut post: impl FnMut(f32) -> f32,
+    ) {
         let taps = self.taps;
         let mut edge = vec![0.0f32; taps];
         let mut one = |y: &mut f32, start: isize, row: usize| {
             let coeffs = &self.table[row..row + taps];
-            *y = if start >= 0 && start as usize + taps <= input.len() {
+            *y = post(if start >= 0 && start as usize + taps <= input.len() {
                 kernel(&input[start as usize..start as usize + taps], coeffs)
             } else {
                 for (k, v) in edge.iter_mut().enumerate() {
@@ -220,7 +245,7 @@ impl Resampler {
                     *v = if j >= 0 && (j as usize) < input.len() { input[j as usize] } else { 0.0 };
                 }
                 kernel(&edge, coeffs)
-            };
+            });
         };
         if self.pattern.is_empty() {
             let mut ys = out.iter_mut();
