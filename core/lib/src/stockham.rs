@@ -180,7 +180,8 @@ impl StockhamFft {
                 4 if pass.stride == 1 => self.first_pass(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3)),
                 // A radix 8 is only ever the first pass's (see `new`).
                 8 => self.first_pass(pass, x, y, dft8),
-                4 => self.pass(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3)),
+                // Later 4s come after 4s or an 8 (see `new`): their stride is a multiple of 4.
+                4 => self.pass4_by_fours(pass, x, y),
                 2 => self.pass(pass, x, y, |[a0, a1]| [a0 + a1, a0 - a1]),
                 3 => self.pass(pass, x, y, dft3),
                 r => {
@@ -236,6 +237,59 @@ impl StockhamFft {
                         *yr.get_unchecked_mut(o) = v.re;
                         *yi.get_unchecked_mut(o) = v.im;
                     }
+                }
+            }
+        }
+    }
+
+    /// [`pass`](Self::pass) of radix 4 after the first (its stride a multiple of 4): q goes
+    /// four at a time, each operation on four lanes at once (the same operations as `dft4`
+    /// and the twiddle products, lane by lane). The compiler vectorised `pass`'s loop over q
+    /// only from 16 iterations on, and left it scalar wherever a row had twiddles: the
+    /// second passes of 128, 256 and 384 points (stride 4 or 8) ran a float at a time.
+    #[inline(never)]
+    fn pass4_by_fours(&self, pass: &Pass, (xr, xi): (&[f32], &[f32]), (yr, yi): (&mut [f32], &mut [f32])) {
+        type V = [f32; 4];
+        let add = |a: V, b: V| -> V { std::array::from_fn(|i| a[i] + b[i]) };
+        let sub = |a: V, b: V| -> V { std::array::from_fn(|i| a[i] - b[i]) };
+        let (m, s) = (pass.len / 4, pass.stride);
+        let n = pass.len * s;
+        assert!(
+            4 * m == pass.len && s.is_multiple_of(4) && [xr.len(), xi.len(), yr.len(), yi.len()] == [n; 4]
+        );
+        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + 3 * m];
+        let load = |x: &[f32], i: usize| -> V { x[i..i + 4].try_into().expect("four lanes") };
+        for p in 0..m {
+            for q in (0..s).step_by(4) {
+                let at = |t: usize| q + s * (p + t * m);
+                let (ar, ai): ([V; 4], [V; 4]) =
+                    (std::array::from_fn(|t| load(xr, at(t))), std::array::from_fn(|t| load(xi, at(t))));
+                // dft4: t0 = a0 + a2, t1 = a0 − a2, t2 = a1 + a3, t3 = −i·(a1 − a3).
+                let (t0r, t0i, t1r, t1i) =
+                    (add(ar[0], ar[2]), add(ai[0], ai[2]), sub(ar[0], ar[2]), sub(ai[0], ai[2]));
+                let (t2r, t2i) = (add(ar[1], ar[3]), add(ai[1], ai[3]));
+                let (dr, di) = (sub(ar[1], ar[3]), sub(ai[1], ai[3]));
+                let (t3r, t3i): (V, V) = (di, std::array::from_fn(|i| -dr[i]));
+                let c = [
+                    (add(t0r, t2r), add(t0i, t2i)),
+                    (add(t1r, t3r), add(t1i, t3i)),
+                    (sub(t0r, t2r), sub(t0i, t2i)),
+                    (sub(t1r, t3r), sub(t1i, t3i)),
+                ];
+                for (u, (cr, ci)) in c.into_iter().enumerate() {
+                    let (vr, vi): (V, V) = if u == 0 || p == 0 {
+                        (cr, ci)
+                    } else {
+                        // The product of Complex: (c.re·w.re − c.im·w.im, c.re·w.im + c.im·w.re).
+                        let w = tw[3 * p + u - 1];
+                        (
+                            std::array::from_fn(|i| cr[i] * w.re - ci[i] * w.im),
+                            std::array::from_fn(|i| cr[i] * w.im + ci[i] * w.re),
+                        )
+                    };
+                    let o = q + s * (4 * p + u);
+                    yr[o..o + 4].copy_from_slice(&vr);
+                    yi[o..o + 4].copy_from_slice(&vi);
                 }
             }
         }
