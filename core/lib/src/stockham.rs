@@ -258,7 +258,10 @@ impl StockhamFft {
             4 * m == pass.len && s.is_multiple_of(4) && [xr.len(), xi.len(), yr.len(), yi.len()] == [n; 4]
         );
         let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + 3 * m];
-        let load = |x: &[f32], i: usize| -> V { x[i..i + 4].try_into().expect("four lanes") };
+        // Every four lanes read, q + s·(p + t·m) + 0..4, and written, q + s·(4p + u) + 0..4,
+        // lie below s·4m = n for q ≤ s − 4, p < m and t, u < 4: checked once, by the assertion.
+        // SAFETY: `i + 4 ≤ x.len()` (above); [f32; 4] has the alignment of f32.
+        let load = |x: &[f32], i: usize| -> V { unsafe { x.as_ptr().add(i).cast::<V>().read() } };
         for p in 0..m {
             for q in (0..s).step_by(4) {
                 let at = |t: usize| q + s * (p + t * m);
@@ -288,8 +291,11 @@ impl StockhamFft {
                         )
                     };
                     let o = q + s * (4 * p + u);
-                    yr[o..o + 4].copy_from_slice(&vr);
-                    yi[o..o + 4].copy_from_slice(&vi);
+                    // SAFETY: o + 4 ≤ n (see `load`).
+                    unsafe {
+                        yr.as_mut_ptr().add(o).cast::<V>().write(vr);
+                        yi.as_mut_ptr().add(o).cast::<V>().write(vi);
+                    }
                 }
             }
         }
