@@ -118,10 +118,17 @@ impl RealPairFft {
     /// |A|² in the real parts and |B|² in the imaginary ones.
     pub fn autocorrelate_inspecting(&mut self, lags: usize, inspect: impl FnOnce(&[Complex<f32>])) {
         let n = self.buf.len();
-        for k in 0..=n / 2 {
-            let (a, b) = self.split(k);
-            // Writing bin k (≤ N/2) never clobbers a bin a later split still reads (k' and N−k' ≥ N/2).
-            self.buf[k] = Complex::new(a.norm_sqr(), b.norm_sqr());
+        let power = |(a, b): (Complex<f32>, Complex<f32>)| Complex::new(a.norm_sqr(), b.norm_sqr());
+        self.buf[0] = power(self.split(0));
+        let (low, high) = self.buf.split_at_mut(n / 2 + 1);
+        // Bin k (1 ≤ k ≤ N/2) pairs with bin N − k: in `high` (at N − k − N/2 − 1) but for
+        // k = N/2, which pairs with itself. Writing bin k never clobbers a bin a later k
+        // still reads (those are above k). The operations of `split`.
+        for (k, z) in low.iter_mut().enumerate().skip(1) {
+            let zc = if k == n - k { *z } else { high[n - k - (n / 2 + 1)] }.conj();
+            let a = (*z + zc) * 0.5;
+            let d = (*z - zc) * 0.5;
+            *z = power((a, Complex::new(d.im, -d.re)));
         }
         inspect(&self.buf[..=n / 2]);
         for k in n / 2 + 1..n {

@@ -331,9 +331,12 @@ impl PitchTracker {
         let mut best_r = 0.0f64;
         let mut voiced = std::mem::take(&mut self.voiced);
         voiced.clear();
-        for lag in self.min_lag.max(1)..self.max_lag {
-            let (a, b, c) = (self.r[lag - 1], self.r[lag], self.r[lag + 1]);
-            if b > 0.5 * s.voicing_threshold && b > a && b >= c {
+        let (lo, floor) = (self.min_lag.max(1), 0.5 * s.voicing_threshold);
+        // Lags lo..max_lag with their neighbours, as windows of r (no bounds check per lag).
+        let around = if lo < self.max_lag { &self.r[lo - 1..self.max_lag + 1] } else { &[] };
+        for (lag, w) in (lo..).zip(around.windows(3)) {
+            let (a, b, c) = (w[0], w[1], w[2]);
+            if b > floor && b > a && b >= c {
                 // Parabolic interpolation places the peak; its height comes from sin(x)/x
                 // interpolation, which does not underestimate peaks that fall between lags
                 // (at high pitch those are few samples apart, and a low estimate would hand
