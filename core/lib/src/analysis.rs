@@ -372,7 +372,9 @@ fn next_period(x: &[f32], e: usize, t: f64, values: &mut Vec<f64>) -> Option<f64
     for lag in lo - 1..=hi + 1 {
         if lag > lo - 1 {
             let (out, inn) = (x[e + lag - 1] as f64, x[e + lag + w - 1] as f64);
-            energy = (energy - out * out + inn * inn).max(0.0);
+            // `f64::max` without its NaN test (none here), which the browser runs as a call.
+            let e = energy - out * out + inn * inn;
+            energy = if e < 0.0 { 0.0 } else { e };
         }
         let b = &x[e + lag..e + lag + w];
         values.push(if energy > 0.0 { dot(a, b) as f64 / energy.sqrt() } else { 0.0 });
@@ -393,9 +395,12 @@ fn next_period(x: &[f32], e: usize, t: f64, values: &mut Vec<f64>) -> Option<f64
 fn dominant_polarity(x: &[f32], period: f64) -> f32 {
     let step = (period.round() as usize).max(1);
     let (mut pos, mut neg) = (0.0f64, 0.0f64);
+    // `f32::max` without its NaN test (the running maximum never is one), which the WASM
+    // build otherwise makes a call or a double select per sample.
+    let max = |m: f32, v: f32| if m < v { v } else { m };
     for chunk in x.chunks(step) {
-        pos += chunk.iter().fold(0.0f32, |m, &v| m.max(v)) as f64;
-        neg += chunk.iter().fold(0.0f32, |m, &v| m.max(-v)) as f64;
+        pos += chunk.iter().fold(0.0f32, |m, &v| max(m, v)) as f64;
+        neg += chunk.iter().fold(0.0f32, |m, &v| max(m, -v)) as f64;
     }
     if neg > pos {
         -1.0

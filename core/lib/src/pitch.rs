@@ -193,8 +193,10 @@ impl PitchTracker {
         progress: &mut dyn FnMut(usize) -> bool,
     ) -> Result<Vec<PitchFrame>> {
         let global_mean = x.iter().map(|&v| v as f64).sum::<f64>() / x.len().max(1) as f64;
+        // `f64::max` without its NaN test (neither the running maximum nor |v − mean| is one).
+        let max = |m: f64, a: f64| if m < a { a } else { m };
         let global_peak =
-            x.iter().map(|&v| (v as f64 - global_mean).abs()).fold(0.0, f64::max).max(reference_peak);
+            x.iter().map(|&v| (v as f64 - global_mean).abs()).fold(0.0, max).max(reference_peak);
         self.track_with_peak(x, n_frames, global_peak, progress)
     }
 
@@ -290,7 +292,15 @@ impl PitchTracker {
             } else {
                 0.0
             },
-            |m, &v| m.max((v - mean).abs()),
+            // `f32::max` without its NaN test (neither operand is one).
+            |m, &v| {
+                let a = (v - mean).abs();
+                if m < a {
+                    a
+                } else {
+                    m
+                }
+            },
         ) as f64;
         let relative_peak = if global_peak > 0.0 { local_peak / global_peak } else { 0.0 };
         let unvoiced_strength = s.voicing_threshold
