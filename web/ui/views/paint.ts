@@ -381,10 +381,9 @@ export function paintHeatMapOverlay(ctx: Ctx, plan: HeatMapPlan): void {
   const v = plan.current.value;
   // The scale LayeredCanvas draws at (getTransform() would allocate a matrix each frame).
   const labels = valueLabelSprites(globalThis.devicePixelRatio || 1);
-  const s = labels.sprite(Number.isFinite(v) ? v.toFixed(2) : '–');
-  const right = plan.area.x + plan.area.width;
-  const bottom = plan.area.y - 4;
-  labels.draw(ctx, s, right - s.width, bottom - VALUE_LABEL_PX);
+  const text = Number.isFinite(v) ? v.toFixed(2) : '–';
+  // Right-aligned on the area's right edge, its bottom 4 px above the area.
+  labels.draw(ctx, text, plan.area.x + plan.area.width - labels.sprite(text).width, plan.area.y - 4 - VALUE_LABEL_PX);
 }
 
 export function paintTimelineStatic(ctx: Ctx, plan: TimelinePlan): void {

@@ -7,95 +7,56 @@
 // playback. The readout's text stays in the DOM, as the fallback content of the canvas (read
 // by assistive technology and tests, and never laid out), and the canvas shows it.
 
-/** Where each character of a text goes: its cell, row by row. */
-export interface ReadoutLayout {
-  /** The text laid out. */
-  text: string;
-  /** Cells across, and rows, the layout needs. */
-  columns: number;
-  rows: number;
-  /** Per character: its column and row. */
-  column: Uint16Array;
-  row: Uint16Array;
-}
+/** Between fields: a line may break after one (its dot stays at the end of the line). */
+export const READOUT_SEPARATOR = ' · ';
 
 /** The characters of the readout's text (flow.ts): rasterised ahead of playback. */
 const READOUT_GLYPHS = '0123456789.-–·sjawflrecdgton';
 
 /** The readout's padding, CSS px (drawn inside the canvas: CSS padding would scale its bitmap). */
-const READOUT_PAD_X_PX = 8;
-const READOUT_PAD_Y_PX = 6;
-
-/** Between fields: a line may break after it (the separator stays at the end of the line). */
-export const READOUT_SEPARATOR = ' · ';
+const PAD_X_PX = 8;
+const PAD_Y_PX = 6;
 
 /**
- * Lays `text` into lines of at most `columns` cells, breaking only after a field separator
- * (a field longer than a line breaks where the line ends). Pure.
+ * `text` in lines of at most `columns` cells, broken only after a field separator (a field
+ * longer than a line breaks where the line ends). Pure.
  */
-export function readoutLayout(text: string, columns: number): ReadoutLayout {
+export function readoutRows(text: string, columns: number): string[] {
   const width = Math.max(1, Math.floor(columns));
-  const fields: string[] = [];
-  let from = 0;
-  for (;;) {
-    const at = text.indexOf(READOUT_SEPARATOR, from);
-    if (at < 0) {
-      fields.push(text.slice(from));
-      break;
+  const fields = text.split(READOUT_SEPARATOR);
+  const rows: string[] = [];
+  let line = '';
+  fields.forEach((field, i) => {
+    const tail = i < fields.length - 1 ? 2 : 0; // the ' ·' a break after this field leaves
+    if (line && line.length + READOUT_SEPARATOR.length + field.length + tail > width) {
+      rows.push(line + ' ·');
+      line = field;
+    } else {
+      line = line ? line + READOUT_SEPARATOR + field : field;
     }
-    fields.push(text.slice(from, at + READOUT_SEPARATOR.length));
-    from = at + READOUT_SEPARATOR.length;
-  }
-  const column = new Uint16Array(text.length);
-  const row = new Uint16Array(text.length);
-  let r = 0;
-  let c = 0;
-  let i = 0;
-  let widest = 0;
-  for (const field of fields) {
-    // The separator's trailing space may hang past the line's end.
-    const needs = field.endsWith(' ') ? field.length - 1 : field.length;
-    if (c > 0 && c + needs > width) {
-      r++;
-      c = 0;
+    while (line.length > width) {
+      rows.push(line.slice(0, width));
+      line = line.slice(width);
     }
-    for (let k = 0; k < field.length; k++, i++) {
-      if (c >= width && !(k === field.length - 1 && field[k] === ' ')) {
-        r++;
-        c = 0;
-      }
-      column[i] = c;
-      row[i] = r;
-      c++;
-      widest = Math.max(widest, Math.min(c, width));
-    }
-  }
-  return { text, columns: Math.max(1, widest), rows: text.length ? r + 1 : 1, column, row };
+  });
+  rows.push(line);
+  return rows;
 }
 
-/**
- * The characters of `next` whose cell shows something else than in `previous` (a different
- * character, or a cell `previous` did not fill), and the cells of `previous` that `next`
- * leaves empty. Pure; the painter redraws exactly these.
- */
-export function changedCells(previous: ReadoutLayout | null, next: ReadoutLayout): { draw: number[]; clear: { column: number; row: number }[] } {
-  const shown = new Map<number, string>();
-  const key = (column: number, row: number) => row * 65536 + column;
-  if (previous) for (let i = 0; i < previous.text.length; i++) shown.set(key(previous.column[i]!, previous.row[i]!), previous.text[i]!);
-  const draw: number[] = [];
-  for (let i = 0; i < next.text.length; i++) {
-    const k = key(next.column[i]!, next.row[i]!);
-    if (shown.get(k) !== next.text[i]) draw.push(i);
-    shown.delete(k);
+/** The cells (row, column) that show another character in `next` than in `previous`. Pure. */
+export function changedCells(previous: readonly string[], next: readonly string[]): [number, number][] {
+  const cells: [number, number][] = [];
+  for (let r = 0; r < Math.max(previous.length, next.length); r++) {
+    const a = previous[r] ?? '';
+    const b = next[r] ?? '';
+    for (let c = 0; c < Math.max(a.length, b.length); c++) if ((a[c] ?? ' ') !== (b[c] ?? ' ')) cells.push([r, c]);
   }
-  const clear = [...shown.keys()].map((k) => ({ column: k % 65536, row: Math.floor(k / 65536) }));
-  return { draw, clear };
+  return cells;
 }
 
-/** A sprite: where a text's pixels are in an atlas page, `width` in CSS pixels. */
+/** A sprite: where a text's pixels are in an atlas page (device px), `width` in CSS px. */
 export interface Sprite {
   page: OffscreenCanvas;
-  /** Device pixels in the page. */
   sx: number;
   sy: number;
   sw: number;
@@ -103,68 +64,63 @@ export interface Sprite {
   width: number;
 }
 
-/** Atlas pages' width, device px: short texts (glyphs, values) are packed in rows of it. */
+/** Atlas pages: rows of this many device pixels, this many rows a page. */
 const ATLAS_WIDTH_PX = 512;
-/** Rows of sprites per atlas page. */
 const ATLAS_ROWS = 16;
 
+let probe: OffscreenCanvasRenderingContext2D | null = null;
+
+/** Width of `text` in `font`, CSS px. */
+function measure(font: string, text: string): number {
+  probe ??= new OffscreenCanvas(1, 1).getContext('2d')!;
+  probe.font = font;
+  return probe.measureText(text).width;
+}
+
 /**
- * Texts of one font and colour, each rasterised once into a shared atlas at the device scale
- * and drawn from there: a new canvas per text, or fillText of it in every frame, would each
- * allocate in the page's garbage-collected heap again and again.
+ * Texts of one font and colour, each rasterised once into an atlas at the device scale and
+ * drawn from there: a canvas per text, or fillText in every frame, would each allocate in the
+ * page's garbage-collected heap again and again.
  */
 export class GlyphSprites {
-  private static probe: OffscreenCanvasRenderingContext2D | null = null;
   private readonly cache = new Map<string, Sprite>();
-  private readonly pages: OffscreenCanvasRenderingContext2D[] = [];
-  /** The next free slot: its page, row and device x. */
-  private next = { page: -1, row: ATLAS_ROWS, x: 0 };
+  private page: OffscreenCanvasRenderingContext2D | null = null;
+  private row = ATLAS_ROWS;
+  private x = 0;
 
   constructor(
     readonly font: string,
     readonly color: string,
     /** Device pixels per CSS pixel. */
     readonly scale: number,
-    /** The cell's CSS height (the line's height). */
+    /** A cell's CSS height. */
     readonly cellHeight: number,
-    /** Where in the cell the text sits: on its middle, or its bottom on the cell's bottom. */
+    /** Where the text sits in its cell: on the middle, or its bottom on the cell's bottom. */
     readonly baseline: 'middle' | 'bottom' = 'middle',
   ) {}
 
   /** The sprite of `text`, rasterised on first use. */
   sprite(text: string): Sprite {
-    const hit = this.cache.get(text);
-    if (hit) return hit;
-    const probe = (GlyphSprites.probe ??= new OffscreenCanvas(1, 1).getContext('2d')!);
-    probe.font = this.font;
-    const width = Math.max(1, Math.ceil(probe.measureText(text).width));
+    let s = this.cache.get(text);
+    if (s) return s;
+    const width = Math.ceil(measure(this.font, text));
     const sw = Math.min(ATLAS_WIDTH_PX, Math.ceil(width * this.scale) + 1);
     const sh = Math.ceil(this.cellHeight * this.scale);
-    if (this.next.x + sw > ATLAS_WIDTH_PX) this.next = { page: this.next.page, row: this.next.row + 1, x: 0 };
-    if (this.next.row >= ATLAS_ROWS) {
-      const page = new OffscreenCanvas(ATLAS_WIDTH_PX, ATLAS_ROWS * sh).getContext('2d')!;
-      page.font = this.font;
-      page.fillStyle = this.color;
-      page.textBaseline = this.baseline;
-      this.pages.push(page);
-      this.next = { page: this.pages.length - 1, row: 0, x: 0 };
+    if (this.x + sw > ATLAS_WIDTH_PX) this.row++, (this.x = 0);
+    if (!this.page || this.row >= ATLAS_ROWS) {
+      this.page = new OffscreenCanvas(ATLAS_WIDTH_PX, ATLAS_ROWS * sh).getContext('2d')!;
+      this.page.font = this.font;
+      this.page.fillStyle = this.color;
+      this.page.textBaseline = this.baseline;
+      this.row = 0;
+      this.x = 0;
     }
-    const ctx = this.pages[this.next.page]!;
-    const sx = this.next.x;
-    const sy = this.next.row * sh;
-    ctx.setTransform(this.scale, 0, 0, this.scale, sx, sy);
-    ctx.fillText(text, 0, this.baseline === 'middle' ? this.cellHeight / 2 : this.cellHeight);
-    this.next.x += sw;
-    const made = { page: ctx.canvas, sx, sy, sw, sh, width };
-    this.cache.set(text, made);
-    return made;
-  }
-
-  /** The advance of `text` in this font, CSS px (unrounded: the pitch of a monospace line). */
-  advance(text: string): number {
-    const probe = (GlyphSprites.probe ??= new OffscreenCanvas(1, 1).getContext('2d')!);
-    probe.font = this.font;
-    return probe.measureText(text).width || 1;
+    s = { page: this.page.canvas, sx: this.x, sy: this.row * sh, sw, sh, width };
+    this.page.setTransform(this.scale, 0, 0, this.scale, s.sx, s.sy);
+    this.page.fillText(text, 0, this.baseline === 'middle' ? this.cellHeight / 2 : this.cellHeight);
+    this.x += sw;
+    this.cache.set(text, s);
+    return s;
   }
 
   /** Rasterises `texts` now (before playback), so no frame of it makes a sprite. */
@@ -172,13 +128,10 @@ export class GlyphSprites {
     for (const t of texts) this.sprite(t);
   }
 
-  /** Draws `s` with its top left at (x, y) CSS px of a context scaled by `scale`. */
-  draw(ctx: CanvasRenderingContext2D | OffscreenCanvasRenderingContext2D, s: Sprite, x: number, y: number): void {
+  /** Draws the sprite of `text` with its top left at (x, y), CSS px of a context scaled by `scale`. */
+  draw(ctx: CanvasRenderingContext2D | OffscreenCanvasRenderingContext2D, text: string, x: number, y: number): void {
+    const s = this.sprite(text);
     ctx.drawImage(s.page, s.sx, s.sy, s.sw, s.sh, x, y, s.sw / this.scale, s.sh / this.scale);
-  }
-
-  get size(): number {
-    return this.cache.size;
   }
 }
 
@@ -186,10 +139,11 @@ export class GlyphSprites {
 export class ReadoutCanvas {
   private ctx: CanvasRenderingContext2D | null = null;
   private glyphs: GlyphSprites | null = null;
-  private shown: ReadoutLayout | null = null;
+  /** The rows on the canvas now (null: nothing drawn yet). */
+  private shown: string[] | null = null;
   private text = '';
-  /** CSS pixels: padding, a cell's size, the canvas' width. */
-  private metrics = { padX: 0, padY: 0, cellWidth: 8, lineHeight: 16, width: 0 };
+  /** CSS px: a cell's width (a monospace advance, unrounded) and height, and the cells across. */
+  private cell = { width: 8, height: 16, columns: 1 };
 
   constructor(readonly canvas: HTMLCanvasElement) {
     new ResizeObserver(() => this.resize()).observe(canvas);
@@ -197,83 +151,55 @@ export class ReadoutCanvas {
 
   /** Shows `text` (the same text again draws nothing). */
   show(text: string): void {
-    if (text === this.text && this.shown) return;
     this.text = text;
     if (!this.ctx) return; // drawn on the first resize
-    const layout = readoutLayout(text, this.columns());
-    if (this.shown && layout.rows !== this.shown.rows) {
-      this.setRows(layout.rows);
-      return;
-    }
-    this.paint(this.shown, layout);
+    const rows = readoutRows(text, this.cell.columns);
+    // Another number of rows: the canvas' height follows (a layout, rare), and the resize draws.
+    if (this.shown && rows.length !== this.shown.length) this.fit(rows.length);
+    else this.paint(rows);
   }
 
-  private columns(): number {
-    const m = this.metrics;
-    return Math.max(1, Math.floor((m.width - 2 * m.padX) / m.cellWidth));
-  }
-
-  /** The canvas' rows changed: its CSS height follows (a layout, rare), and the resize redraws. */
-  private setRows(rows: number): void {
-    const m = this.metrics;
-    this.canvas.style.height = `${rows * m.lineHeight + 2 * m.padY}px`;
-    this.shown = null;
+  private fit(rows: number): void {
+    this.canvas.style.height = `${rows * this.cell.height + 2 * PAD_Y_PX}px`;
   }
 
   /** Size, font and colour from the canvas' CSS (a ResizeObserver callback: layout is current). */
   private resize(): void {
     const style = getComputedStyle(this.canvas);
     const scale = window.devicePixelRatio || 1;
-    const width = this.canvas.clientWidth;
-    const height = this.canvas.clientHeight;
+    const { clientWidth, clientHeight } = this.canvas;
     const font = `${style.fontWeight} ${style.fontSize} ${style.fontFamily}`;
-    const fontPx = parseFloat(style.fontSize) || 13;
-    const lineHeight = Math.round(fontPx * 1.35);
-    const padX = READOUT_PAD_X_PX;
-    const padY = READOUT_PAD_Y_PX;
-    this.canvas.width = Math.max(1, Math.round(width * scale));
-    this.canvas.height = Math.max(1, Math.round(height * scale));
-    const ctx = this.canvas.getContext('2d');
-    if (!ctx) return;
-    this.ctx = ctx;
-    ctx.setTransform(scale, 0, 0, scale, 0, 0);
-    if (!this.glyphs || this.glyphs.font !== font || this.glyphs.color !== style.color || this.glyphs.scale !== scale || this.glyphs.cellHeight !== lineHeight) {
-      this.glyphs = new GlyphSprites(font, style.color, scale, lineHeight);
+    const height = Math.round((parseFloat(style.fontSize) || 13) * 1.35);
+    this.canvas.width = Math.max(1, Math.round(clientWidth * scale));
+    this.canvas.height = Math.max(1, Math.round(clientHeight * scale));
+    this.ctx = this.canvas.getContext('2d');
+    this.ctx?.setTransform(scale, 0, 0, scale, 0, 0);
+    const g = this.glyphs;
+    if (!g || g.font !== font || g.color !== style.color || g.scale !== scale || g.cellHeight !== height) {
+      this.glyphs = new GlyphSprites(font, style.color, scale, height);
+      // Every character a readout has is rasterised now, before playback.
+      this.glyphs.prepare(READOUT_GLYPHS);
     }
-    // Every character a readout has (its words, digits, signs) is rasterised before playback.
-    this.glyphs.prepare(READOUT_GLYPHS);
-    this.metrics = { padX, padY, cellWidth: this.glyphs.advance('0'), lineHeight, width };
-    const layout = readoutLayout(this.text, this.columns());
-    const wanted = layout.rows * lineHeight + 2 * padY;
-    if (Math.abs(wanted - height) > 0.5 && this.text) {
-      this.setRows(layout.rows);
-      return;
-    }
+    const width = measure(font, '0') || 8;
+    this.cell = { width, height, columns: Math.max(1, Math.floor((clientWidth - 2 * PAD_X_PX) / width)) };
     this.shown = null;
-    this.paint(null, layout);
+    const rows = readoutRows(this.text, this.cell.columns);
+    if (this.text && Math.abs(rows.length * height + 2 * PAD_Y_PX - clientHeight) > 0.5) this.fit(rows.length);
+    else this.paint(rows);
   }
 
-  private paint(previous: ReadoutLayout | null, next: ReadoutLayout): void {
-    const ctx = this.ctx;
-    const glyphs = this.glyphs;
+  private paint(rows: string[]): void {
+    const { ctx, glyphs, cell } = this;
     if (!ctx || !glyphs) return;
-    const m = this.metrics;
-    // Whole pixels: a glyph drawn at a fraction of one would be resampled, and blur.
-    const cellAt = (column: number, row: number) => ({ x: Math.round(m.padX + column * m.cellWidth), y: m.padY + row * m.lineHeight });
-    if (!previous) ctx.clearRect(0, 0, this.canvas.width, this.canvas.height);
-    const { draw, clear } = changedCells(previous, next);
-    for (const cell of clear) {
-      const { x, y } = cellAt(cell.column, cell.row);
-      ctx.clearRect(x, y, Math.ceil(m.cellWidth), m.lineHeight);
+    if (!this.shown) ctx.clearRect(0, 0, this.canvas.width, this.canvas.height);
+    for (const [r, c] of changedCells(this.shown ?? [], rows)) {
+      // Whole pixels: a glyph drawn at a fraction of one would be resampled, and blur.
+      const x = Math.round(PAD_X_PX + c * cell.width);
+      const y = PAD_Y_PX + r * cell.height;
+      ctx.clearRect(x, y, Math.ceil(cell.width), cell.height);
+      const ch = rows[r]?.[c] ?? ' ';
+      if (ch !== ' ') glyphs.draw(ctx, ch, x, y);
     }
-    for (const i of draw) {
-      const { x, y } = cellAt(next.column[i]!, next.row[i]!);
-      // A changed cell is cleared first: the glyphs are drawn over transparent pixels.
-      if (previous) ctx.clearRect(x, y, Math.ceil(m.cellWidth), m.lineHeight);
-      const ch = next.text[i]!;
-      if (ch === ' ') continue;
-      glyphs.draw(ctx, glyphs.sprite(ch), x, y);
-    }
-    this.shown = next;
+    this.shown = rows;
   }
 }
