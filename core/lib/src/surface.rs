@@ -132,8 +132,8 @@ impl MomentRect {
             && r.variance_max_khz2 > r.variance_min_khz2;
         if !ok {
             return Err(Error::InvalidInput(format!(
-                "moment rectangle must be finite with min < max on both axes, got mean {:?} kHz, variance {:?} kHz²",
-                mean_khz, variance_khz2
+                "moment rectangle must be finite with min < max on both axes, got mean {} to {} kHz, variance {} to {} kHz²",
+                mean_khz[0], mean_khz[1], variance_khz2[0], variance_khz2[1]
             )));
         }
         Ok(r)
@@ -294,8 +294,8 @@ impl PredictorSurfaces {
                 && p.variance_khz2 < rect.variance_max_khz2;
             if !inside {
                 return Err(Error::InvalidInput(format!(
-                    "point {i} at ({}, {}) lies on or outside the moment rectangle {:?}",
-                    p.mean_khz, p.variance_khz2, rect
+                    "point {i} at ({}, {}) lies on or outside the moment rectangle (mean {} to {} kHz, variance {} to {} kHz²)",
+                    p.mean_khz, p.variance_khz2, rect.mean_min_khz, rect.mean_max_khz, rect.variance_min_khz2, rect.variance_max_khz2
                 )));
             }
             data.push(Vertex {
