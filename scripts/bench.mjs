@@ -247,7 +247,10 @@ async function main() {
   const workPerFrame = (p) =>
     p.cpu_per_frame_ms
       ? `main-thread CPU per display frame max ${ms(p.cpu_per_frame_ms.max)}, p99 ${ms(p.cpu_per_frame_ms.p99)}, ` +
-        `median ${ms(p.cpu_per_frame_ms.median)} over ${p.cpu_per_frame_ms.frames} frames; `
+        `median ${ms(p.cpu_per_frame_ms.median)} over ${p.cpu_per_frame_ms.frames} frames; ` +
+        (p.full_gcs === undefined
+          ? ''
+          : `then ${p.full_gcs} full GCs in ${p.full_gc_window_s} s, Blink heap ${p.blink_heap_growth_kb_per_s} KB/s; `)
       : '';
   const wallPerFrame = (p) =>
     `wall time: tick script max ${ms(p.work_ms.max)}, p99 ${ms(p.work_ms.p99)}; tick to after rendering max ` +

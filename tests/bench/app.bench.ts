@@ -5,7 +5,8 @@
 //     the tick to the first task after the frame's rendering — and the measured
 //     audio-to-picture offset: the audio at the speakers when a picture is on screen (the
 //     next frame) minus the media time it was drawn for; the same with a 10-minute file
-//     loaded (its views hold some 20 000 pulses and 10 minutes of frames);
+//     loaded (its views hold some 20 000 pulses and 10 minutes of frames); then, playing on, V8's
+//     full garbage collections in 8 s and the growth of the page's Blink heap, which brings them;
 //   - first load: time to interactive of the built app (vite preview) in a fresh context.
 // Figures go next to LIPSURF_BENCH_OUT as playback-bench.json, playback-long-bench.json and
 // load-bench.json.
@@ -40,6 +41,27 @@ function cpuPerFrame(tasks: MainTask[]): number[] {
     if (current >= 0) current += t.cpuMs;
   }
   return frames;
+}
+
+/** Seconds of playback after the frame figures in which V8's full collections are counted. */
+const GC_WINDOW_S = 8;
+
+/**
+ * V8's full collections on the page's main thread during the next `GC_WINDOW_S` s (from a trace
+ * of their own: the devtools.timeline category that holds them would add to the frames' CPU
+ * figures), and how fast the page's Blink heap grew meanwhile. That heap is collected only by
+ * full collections, one some 6 MB of growth after the last: a page that keeps it still has none.
+ */
+async function fullCollections(page: Page): Promise<{ count: number; heapGrowth_kb_s: number }> {
+  const cdp = await page.context().newCDPSession(page);
+  const before = (await cdp.send('Runtime.getHeapUsage')).embedderHeapUsedSize;
+  const events = await traced(page, () => page.waitForTimeout(GC_WINDOW_S * 1000), ['devtools.timeline']);
+  const after = (await cdp.send('Runtime.getHeapUsage')).embedderHeapUsedSize;
+  await cdp.detach();
+  const main = events.find((e) => e.ph === 'M' && e.name === 'thread_name' && e.args?.name === 'CrRendererMain');
+  const count = events.filter((e) => e.name === 'MajorGC' && e.pid === main?.pid && e.tid === main?.tid).length;
+  // A collection in the window frees some of the growth: then the figure is a lower bound.
+  return { count, heapGrowth_kb_s: (after - before) / 1024 / GC_WINDOW_S };
 }
 
 /**
@@ -79,6 +101,7 @@ async function playbackFigures(page: Page, wav: Buffer, label: string, file: str
       frameLag: [...st.frameLag.subarray(0, n)],
     };
   });
+  const gc = await fullCollections(page);
   await page.getByRole('button', { name: 'Pause' }).click();
   // The first frames after Play include starting the AudioContext; skip them.
   const skip = 10;
@@ -100,6 +123,9 @@ async function playbackFigures(page: Page, wav: Buffer, label: string, file: str
     },
     animation_frame_ms: frameMs,
     cpu_per_frame_ms: { max: Math.max(...cpu), p99: quantile(cpu, 0.99), median: quantile(cpu, 0.5), frames: cpu.length },
+    full_gcs: gc.count,
+    full_gc_window_s: GC_WINDOW_S,
+    blink_heap_growth_kb_per_s: Number(gc.heapGrowth_kb_s.toFixed(1)),
     frames_behind: {
       same: lags.filter((l) => l === 0).length,
       one: lags.filter((l) => l === 1).length,
@@ -110,6 +136,7 @@ async function playbackFigures(page: Page, wav: Buffer, label: string, file: str
   console.log(
     `${label}: main-thread CPU per display frame max ${result.cpu_per_frame_ms.max.toFixed(2)} ms, p99 ${result.cpu_per_frame_ms.p99.toFixed(2)} ms, ` +
       `median ${result.cpu_per_frame_ms.median.toFixed(2)} ms over ${result.cpu_per_frame_ms.frames} frames (target ≤ 8 ms); ` +
+      `then ${result.full_gcs} full garbage collections in ${GC_WINDOW_S} s more, the page's Blink heap growing ${result.blink_heap_growth_kb_per_s} KB/s; ` +
       `wall time of ${result.frames} display frames: tick script max ${result.work_ms.max.toFixed(2)} ms, p99 ${result.work_ms.p99.toFixed(2)} ms, ` +
       `tick to after-render max ${result.frame_ms.max.toFixed(2)} ms, p99 ${result.frame_ms.p99.toFixed(2)} ms; ` +
       `audio-to-picture offset median ${result.offset_ms.median.toFixed(1)} ms, p99 ${result.offset_ms.p99.toFixed(1)} ms, ` +
@@ -125,7 +152,7 @@ test('playback: work per frame and audio-to-picture offset', async ({ page }) =>
   const input = process.env['LIPSURF_BENCH_WAV'];
   const output = process.env['LIPSURF_BENCH_OUT'];
   test.skip(!input || !output, 'run through `npm run bench`');
-  test.setTimeout(60_000);
+  test.setTimeout(90_000);
   await playbackFigures(page, readFileSync(input!), 'playback', 'playback-bench.json', output!);
 });
 

@@ -76,14 +76,14 @@ export interface TraceEvent {
   args?: { name?: string; src_file?: string; src_func?: string };
 }
 
-/** Records a trace of top-level tasks while `during` runs; returns its events. */
-export async function traced(page: Page, during: () => Promise<void>): Promise<TraceEvent[]> {
+/** Records a trace of top-level tasks (and of `extraCategories`) while `during` runs; returns its events. */
+export async function traced(page: Page, during: () => Promise<void>, extraCategories: string[] = []): Promise<TraceEvent[]> {
   const cdp = await page.context().newCDPSession(page);
   const events: TraceEvent[] = [];
   cdp.on('Tracing.dataCollected', (e) => events.push(...(e.value as unknown as TraceEvent[])));
   await cdp.send('Tracing.start', {
     transferMode: 'ReportEvents',
-    traceConfig: { includedCategories: ['toplevel', 'blink.user_timing'] },
+    traceConfig: { includedCategories: ['toplevel', 'blink.user_timing', ...extraCategories] },
   });
   try {
     await during();
