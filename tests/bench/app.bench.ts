@@ -15,7 +15,7 @@ import { readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { loadavg } from 'node:os';
 import { expect, test, type Page } from '@playwright/test';
-import { longStereoWav, mainThreadTasks, traced, viewsDrawn, type MainTask } from '../e2e/long-file-support.ts';
+import { longStereoWav, mainThreadTasks, rendererMainThread, traced, viewsDrawn, type MainTask } from '../e2e/long-file-support.ts';
 
 const PLAY_S = 4;
 const LOADS = 7;
@@ -58,7 +58,7 @@ async function fullCollections(page: Page): Promise<{ count: number; heapGrowth_
   const events = await traced(page, () => page.waitForTimeout(GC_WINDOW_S * 1000), ['devtools.timeline']);
   const after = (await cdp.send('Runtime.getHeapUsage')).embedderHeapUsedSize;
   await cdp.detach();
-  const main = events.find((e) => e.ph === 'M' && e.name === 'thread_name' && e.args?.name === 'CrRendererMain');
+  const main = rendererMainThread(events);
   const count = events.filter((e) => e.name === 'MajorGC' && e.pid === main?.pid && e.tid === main?.tid).length;
   // A collection in the window frees some of the growth: then the figure is a lower bound.
   return { count, heapGrowth_kb_s: (after - before) / 1024 / GC_WINDOW_S };

@@ -96,16 +96,21 @@ export async function traced(page: Page, during: () => Promise<void>, extraCateg
   return events;
 }
 
+/** The thread-name event of a renderer's main thread in a trace (of process `pid`, or the first named). */
+export function rendererMainThread(events: TraceEvent[], pid?: number): TraceEvent | undefined {
+  return events.find(
+    (e) => e.ph === 'M' && e.name === 'thread_name' && e.args?.name === 'CrRendererMain' && (pid === undefined || e.pid === pid),
+  );
+}
+
 /**
  * The page's main-thread tasks in a trace, from the user-timing mark `fromMark` on (or all
  * of them); the main thread is the renderer's that holds the mark, or the first one named.
  */
 export function mainThreadTasks(events: TraceEvent[], fromMark?: string): MainTask[] {
-  const drop = fromMark
-    ? events.find((e) => e.name === fromMark)
-    : events.find((e) => e.ph === 'M' && e.name === 'thread_name' && e.args?.name === 'CrRendererMain');
+  const drop = fromMark ? events.find((e) => e.name === fromMark) : rendererMainThread(events);
   if (!drop) throw new Error(`the trace holds no ${fromMark ?? 'renderer main thread'}`);
-  const main = events.find((e) => e.ph === 'M' && e.name === 'thread_name' && e.pid === drop.pid && e.args?.name === 'CrRendererMain');
+  const main = rendererMainThread(events, drop.pid);
   if (!main) throw new Error('the trace names no renderer main thread');
   const tasks = events
     .filter((e) => e.pid === main.pid && e.tid === main.tid && e.ph === 'X' && e.name === 'ThreadControllerImpl::RunTask')
