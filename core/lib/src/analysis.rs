@@ -419,12 +419,18 @@ pub(crate) fn dc_block_from(x: &mut [f32], prev_in: Option<f32>, prev_out: f32) 
     };
     let mut prev_out = prev_out;
     for v in x.iter_mut() {
-        let y = *v - prev_in + 0.995 * prev_out;
+        let y = dc_block_step(*v, prev_in, prev_out);
         prev_in = *v;
         prev_out = y;
         *v = y;
     }
     (Some(prev_in), prev_out)
+}
+
+/// One output of the DC blocker: `v − prev_in + 0.995·prev_out`.
+#[inline]
+pub(crate) fn dc_block_step(v: f32, prev_in: f32, prev_out: f32) -> f32 {
+    v - prev_in + 0.995 * prev_out
 }
 
 pub(crate) fn cancelled() -> Error {

@@ -170,7 +170,7 @@ impl Resampler {
                 return v;
             }
             let (prev_in, prev_out) = prev.unwrap_or((v, 0.0));
-            let y = v - prev_in + 0.995 * prev_out;
+            let y = crate::analysis::dc_block_step(v, prev_in, prev_out);
             prev = Some((v, y));
             y
         };
