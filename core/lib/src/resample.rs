@@ -63,6 +63,25 @@ fn bessel_i0(x: f64) -> f64 {
     sum
 }
 
+/// Attenuation the filter is designed for, when its length allows.
+const ATTEN_DB: f64 = 70.0;
+/// The least attenuation accepted when the filter is shortened to a multiple of 16 taps.
+const MIN_ATTEN_DB: f64 = 66.0;
+
+/// Kaiser's estimate of the taps for `ATTEN_DB` over `transition` (cycles per input sample),
+/// taken to the nearest multiple of 16 (the width of [`dot`]) rather than always up: 44.1 kHz
+/// needs 97 taps, and 96 keep 69.8 dB where 112 cost 17 % more. The attenuation those taps
+/// reach (at most `ATTEN_DB`) sets the window's β.
+fn filter_length(transition: f64) -> (usize, f64) {
+    let reach = |taps: usize| 7.95 + 14.36 * transition * (taps - 1) as f64;
+    let n_est = (ATTEN_DB - 7.95) / (14.36 * transition) + 1.0;
+    let mut taps = ((n_est / 16.0).round() as usize).max(1) * 16;
+    if reach(taps) < MIN_ATTEN_DB {
+        taps += 16;
+    }
+    (taps, reach(taps).min(ATTEN_DB))
+}
+
 impl Resampler {
     /// Design a resampler that keeps `0..passband_hz` (which must lie below both Nyquist rates).
     pub fn new(in_rate_hz: u32, out_rate_hz: u32, passband_hz: f64) -> Result<Self> {
@@ -84,10 +103,8 @@ impl Resampler {
         let stop_hz = (fout.min(fin) - passband_hz).max(passband_hz * 1.05);
         let cutoff_hz = 0.5 * (passband_hz + stop_hz);
         let transition = (stop_hz - passband_hz) / fin; // cycles per input sample
-        let atten_db = 70.0;
+        let (taps, atten_db) = filter_length(transition);
         let beta = 0.1102 * (atten_db - 8.7);
-        let n_est = ((atten_db - 7.95) / (14.36 * transition)).ceil() as usize + 1;
-        let taps = n_est.div_ceil(16) * 16;
         let half = taps / 2;
         let phases = (up as usize).min(MAX_PHASES);
         let fc = cutoff_hz / fin; // cycles per input sample
