@@ -135,8 +135,8 @@ impl Analyzer {
         let mut epochs = Vec::new();
         find_epochs(&x, 0, x.len(), &frames, 0, &mut self.values, &mut epochs);
         let mut pulses = Vec::with_capacity(epochs.len());
-        for pair in epochs.chunks(2) {
-            self.pulse_pair(&x, 0, pair[0], pair.get(1).copied(), &mut pulses);
+        for group in epochs.chunks(8) {
+            self.pulse_pairs(&x, 0, group, &mut pulses);
         }
         self.x_analysis = x;
         progress(1.0);
@@ -176,12 +176,19 @@ impl Analyzer {
     ) {
         let hop = (HOP_S * ANALYSIS_RATE_HZ as f64).round() as usize;
         let centre = |i: usize| (i * hop + hop / 2).saturating_sub(x0);
-        for (k, pair) in pitch.chunks(2).enumerate() {
-            let i = first + 2 * k;
-            let (a, b) = self.frames.frame_pair(x, centre(i), centre(i + 1), hop);
-            for (j, (p, s)) in pair.iter().zip([a, b]).enumerate() {
+        // Four frame pairs per batch transform (see `FrameAnalyzer::frame_pairs`).
+        let mut spectra = [(crate::segment::SILENT_SPECTRUM, crate::segment::SILENT_SPECTRUM); 4];
+        for (g, group) in pitch.chunks(8).enumerate() {
+            let i0 = first + 8 * g;
+            let pairs = group.len().div_ceil(2);
+            let centres: [(usize, usize); 4] =
+                std::array::from_fn(|j| (centre(i0 + 2 * j), centre(i0 + 2 * j + 1)));
+            self.frames.frame_pairs(x, &centres[..pairs], hop, &mut spectra);
+            for (j, p) in group.iter().enumerate() {
+                let i = i0 + j;
+                let s = if j % 2 == 0 { spectra[j / 2].0 } else { spectra[j / 2].1 };
                 out.push(AcousticFrame {
-                    t_s: ((i + j) as f64 + 0.5) * HOP_S,
+                    t_s: (i as f64 + 0.5) * HOP_S,
                     level_db: s.level_dbfs,
                     periodicity: p.periodicity,
                     f0_hz: p.f0_hz,
@@ -211,18 +218,33 @@ impl Analyzer {
         b: Option<Epoch>,
         out: &mut Vec<Pulse>,
     ) {
+        let both = [a, b.unwrap_or(a)];
+        self.pulse_pairs(x, x0, &both[..1 + b.is_some() as usize], out);
+    }
+
+    /// [`pulse_pair`](Self::pulse_pair) for `epochs` taken two by two (up to eight, the last
+    /// possibly alone), in one batch transform.
+    pub(crate) fn pulse_pairs(&mut self, x: &[f32], x0: usize, epochs: &[Epoch], out: &mut Vec<Pulse>) {
         let rate = ANALYSIS_RATE_HZ as f64;
-        let (ma, mb) = self.moments.pulse_pair(x, (a.2 - x0, a.3), b.map(|b| (b.2 - x0, b.3)));
-        for (ep, m) in [(Some(a), ma), (b, mb)] {
-            if let (Some((t_e, period, _, _)), Some(m)) = (ep, m) {
-                let period_s = period / rate;
-                out.push(Pulse {
-                    t_s: t_e / rate,
-                    period_s,
-                    f0_hz: 1.0 / period_s,
-                    mean_khz: m.mean_khz,
-                    variance_khz2: m.variance_khz2,
-                });
+        let span = |e: &Epoch| (e.2 - x0, e.3);
+        let mut pairs = [((0, 0), None); 4];
+        for (p, two) in pairs.iter_mut().zip(epochs.chunks(2)) {
+            *p = (span(&two[0]), two.get(1).map(span));
+        }
+        let mut moments = [(None, None); 4];
+        self.moments.pulse_pairs(x, &pairs[..epochs.len().div_ceil(2).min(4)], &mut moments);
+        for (two, &(ma, mb)) in epochs.chunks(2).zip(&moments) {
+            for (ep, m) in [(Some(two[0]), ma), (two.get(1).copied(), mb)] {
+                if let (Some((t_e, period, _, _)), Some(m)) = (ep, m) {
+                    let period_s = period / rate;
+                    out.push(Pulse {
+                        t_s: t_e / rate,
+                        period_s,
+                        f0_hz: 1.0 / period_s,
+                        mean_khz: m.mean_khz,
+                        variance_khz2: m.variance_khz2,
+                    });
+                }
             }
         }
     }

@@ -14,9 +14,8 @@
 //! espeak-ng fixtures: 86.7 % of takes with magnitudes, 92.1 % with powers; see
 //! tests/accuracy_espeak.rs). A flat spectrum is flat either way (2.00 kHz, 1.33 kHz²).
 
-use crate::fft2::RealPairFft;
+use crate::fft2::RealPairFftX4;
 use crate::{Error, Result, SpectrumDensity};
-use rustfft::num_complex::Complex;
 
 /// First and second central moments of a normalised spectrum.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,6 +24,9 @@ pub struct Moments {
     pub variance_khz2: f64,
 }
 
+/// A pulse's samples in a signal: (first sample, length).
+pub type Span = (usize, usize);
+
 /// Computes pulse moments at one sample rate; owns its FFT plan and buffers.
 pub struct MomentAnalyzer {
     rate_hz: f64,
@@ -32,8 +34,10 @@ pub struct MomentAnalyzer {
     pre_emphasis: f32,
     /// Density from |X|² instead of |X|.
     power: bool,
-    /// Pulses are transformed two at a time.
-    fft: RealPairFft,
+    /// Pulses are transformed two to a pair, four pairs at a time.
+    fft: RealPairFftX4,
+    /// The pre-emphasised samples of a pair's two pulses, on their way into the transform.
+    staging: [Vec<f32>; 2],
     mags: [Vec<f64>; 2],
     /// Per used bin: (cell low kHz, cell high kHz).
     cells: Vec<(f64, f64)>,
@@ -68,7 +72,8 @@ impl MomentAnalyzer {
             band_max_khz,
             pre_emphasis: pre_emphasis as f32,
             power: false,
-            fft: RealPairFft::new(n_fft),
+            fft: RealPairFftX4::new(n_fft),
+            staging: [vec![0.0; n_fft], vec![0.0; n_fft]],
             mags: [vec![0.0; cells.len()], vec![0.0; cells.len()]],
             cells,
         })
@@ -81,7 +86,7 @@ impl MomentAnalyzer {
     }
 
     pub fn n_fft(&self) -> usize {
-        self.fft.len()
+        self.staging[0].len()
     }
 
     pub fn rate_hz(&self) -> f64 {
@@ -105,33 +110,53 @@ impl MomentAnalyzer {
         a: (usize, usize),
         b: Option<(usize, usize)>,
     ) -> (Option<Moments>, Option<Moments>) {
-        let n = self.fft.len();
+        let mut out = [(None, None); 4];
+        self.pulse_pairs(signal, &[(a, b)], &mut out);
+        out[0]
+    }
+
+    /// [`pulse_pair`](Self::pulse_pair) for up to four pairs at once (one batch transform):
+    /// the moments of pair j go to `out[j]`.
+    pub fn pulse_pairs(
+        &mut self,
+        signal: &[f32],
+        pairs: &[(Span, Option<Span>)],
+        out: &mut [(Option<Moments>, Option<Moments>); 4],
+    ) {
+        let n = self.n_fft();
         let clip = |(start, len): (usize, usize)| (start, len.min(n).min(signal.len().saturating_sub(start)));
-        let a = clip(a);
-        let b = b.map(clip).unwrap_or((0, 0));
         let alpha = self.pre_emphasis;
-        // Pre-emphasised samples of a pulse, using the sample before the pulse (the first
-        // sample of the signal stands in for its missing predecessor).
-        let emph = |(start, len): (usize, usize), put: &mut dyn FnMut(usize, f32)| {
-            for k in 0..len {
-                let v = signal[start + k];
-                let prev = if start + k > 0 { signal[start + k - 1] } else { v };
-                put(k, v - alpha * prev);
+        let mut spans = [((0, 0), (0, 0)); 4];
+        for (lane, span) in spans.iter_mut().enumerate() {
+            let Some(&(a, b)) = pairs.get(lane) else {
+                self.fft.set(lane, None, None);
+                continue;
+            };
+            *span = (clip(a), b.map(clip).unwrap_or((0, 0)));
+            let [sa, sb] = &mut self.staging;
+            // Pre-emphasised samples of a pulse, using the sample before the pulse (the first
+            // sample of the signal stands in for its missing predecessor).
+            for ((start, len), dst) in [(span.0, &mut *sa), (span.1, &mut *sb)] {
+                for (k, d) in dst[..len].iter_mut().enumerate() {
+                    let v = signal[start + k];
+                    let prev = if start + k > 0 { signal[start + k - 1] } else { v };
+                    *d = v - alpha * prev;
+                }
             }
-        };
-        let buf = self.fft.input();
-        buf.fill(Complex::new(0.0, 0.0));
-        emph(a, &mut |k, v| buf[k].re = v);
-        emph(b, &mut |k, v| buf[k].im = v);
-        self.fft.forward();
-        for k in 0..self.cells.len() {
-            let (za, zb) = self.fft.split(k);
-            let (pa, pb) = (za.norm_sqr() as f64, zb.norm_sqr() as f64);
-            (self.mags[0][k], self.mags[1][k]) = if self.power { (pa, pb) } else { (pa.sqrt(), pb.sqrt()) };
+            self.fft.set(lane, Some(&sa[..span.0 .1]), Some(&sb[..span.1 .1]));
         }
-        let ma = if a.1 > 0 { moments_of_cells(&self.cells, self.mags[0].iter().copied()) } else { None };
-        let mb = if b.1 > 0 { moments_of_cells(&self.cells, self.mags[1].iter().copied()) } else { None };
-        (ma, mb)
+        self.fft.forward();
+        for (lane, &(a, b)) in spans.iter().enumerate().take(pairs.len().min(4)) {
+            for k in 0..self.cells.len() {
+                let (za, zb) = self.fft.split(lane, k);
+                let (pa, pb) = (za.norm_sqr() as f64, zb.norm_sqr() as f64);
+                (self.mags[0][k], self.mags[1][k]) =
+                    if self.power { (pa, pb) } else { (pa.sqrt(), pb.sqrt()) };
+            }
+            let ma = if a.1 > 0 { moments_of_cells(&self.cells, self.mags[0].iter().copied()) } else { None };
+            let mb = if b.1 > 0 { moments_of_cells(&self.cells, self.mags[1].iter().copied()) } else { None };
+            out[lane] = (ma, mb);
+        }
     }
 
     /// Moments of an arbitrary magnitude spectrum laid out like this analyzer's bins.

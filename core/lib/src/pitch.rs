@@ -9,7 +9,7 @@
 //! periodic low pitch — lowers the strengths below the voicing threshold, so it is
 //! labelled unvoiced instead of producing a wild contour.
 
-use crate::fft2::RealPairFft;
+use crate::fft2::RealPairFftX4;
 use crate::{Error, Result};
 use rustfft::num_complex::Complex;
 
@@ -98,8 +98,10 @@ pub struct PitchTracker {
     inv_window_ac: Vec<f64>,
     min_lag: usize,
     max_lag: usize,
-    /// Two frames are transformed at once (see [`RealPairFft`]).
-    fft: RealPairFft,
+    /// Frames are transformed two to a pair and four pairs at a time (see [`RealPairFftX4`]).
+    fft: RealPairFftX4,
+    /// The pairs of the batch being gathered, in frame order (see `track_with_peak`).
+    batch: Vec<PendingPair>,
     /// Windowed frames waiting for the pair transform.
     frames: [Vec<f32>; 2],
     /// Autocorrelation (unnormalised) of the frame being examined, lags 0..=max_lag + 1.
@@ -132,6 +134,14 @@ impl Candidates {
 struct Prepared {
     unvoiced_strength: f64,
     needs_ac: bool,
+}
+
+/// A frame pair waiting for its batch: what `prepare` found, and the pair's lane in the batch
+/// transform when either frame needs its autocorrelation.
+#[derive(Debug, Clone, Copy)]
+struct PendingPair {
+    pair: [Option<Prepared>; 2],
+    lane: Option<usize>,
 }
 
 impl PitchTracker {
@@ -168,7 +178,8 @@ impl PitchTracker {
             inv_window_ac,
             min_lag,
             max_lag,
-            fft: RealPairFft::new(n_fft),
+            fft: RealPairFftX4::new(n_fft),
+            batch: Vec::new(),
             frames: [vec![0.0; win_len], vec![0.0; win_len]],
             ac: vec![0.0; max_lag + 2],
             r: vec![0.0; max_lag + 2],
@@ -214,46 +225,38 @@ impl PitchTracker {
         candidates.start.reserve(n_frames);
         let mut periodicity = Vec::with_capacity(n_frames);
         let mut peak_fractions = Vec::with_capacity(n_frames);
+        // Frame pairs (i, i + 1) whose autocorrelation is wanted go four to a batch transform;
+        // the pairs in between (silence: no autocorrelation) wait with them, so that every
+        // frame's candidates are still appended in frame order.
+        let mut batch = std::mem::take(&mut self.batch);
+        batch.clear();
+        let mut lanes = 0;
         let mut i = 0;
         while i < n_frames {
             if i % 512 == 0 && !progress(i) {
+                self.batch = batch;
                 return Err(Error::InvalidInput("analysis cancelled".into()));
             }
             let pair = [
                 Some(self.prepare(x, i, global_peak, 0)),
                 (i + 1 < n_frames).then(|| self.prepare(x, i + 1, global_peak, 1)),
             ];
-            let mut fractions = [0.0; 2];
-            if pair.iter().flatten().any(|p| p.needs_ac) {
+            let needs = pair.map(|p| p.is_some_and(|p| p.needs_ac));
+            let lane = (needs[0] || needs[1]).then_some(lanes);
+            if lane.is_some() {
                 let [fa, fb] = &self.frames;
-                let (na, nb) = (pair[0].is_some_and(|p| p.needs_ac), pair[1].is_some_and(|p| p.needs_ac));
-                let buf = self.fft.input();
-                let (head, rest) = buf.split_at_mut(fa.len());
-                for (z, (&a, &b)) in head.iter_mut().zip(fa.iter().zip(fb)) {
-                    *z = Complex::new(if na { a } else { 0.0 }, if nb { b } else { 0.0 });
-                }
-                rest.fill(Complex::new(0.0, 0.0));
-                self.fft.forward();
-                let lags = self.ac.len();
-                self.fft.autocorrelate_inspecting(lags, |power| fractions = peak_shares(power));
+                self.fft.set(lanes, needs[0].then_some(&fa[..]), needs[1].then_some(&fb[..]));
+                lanes += 1;
             }
-            for (slot, prep) in pair.iter().enumerate() {
-                let Some(prep) = prep else { continue };
-                let unvoiced = Candidate { f0_hz: 0.0, log2_f0: 0.0, strength: prep.unvoiced_strength };
-                candidates.all.push(unvoiced);
-                peak_fractions.push(if prep.needs_ac { fractions[slot] } else { 0.0 });
-                if prep.needs_ac {
-                    for (v, z) in self.ac.iter_mut().zip(self.fft.output()) {
-                        *v = if slot == 0 { z.re } else { z.im };
-                    }
-                    periodicity.push(self.candidates(&mut candidates.all));
-                } else {
-                    periodicity.push(0.0);
-                }
-                candidates.start.push(candidates.all.len());
-            }
+            batch.push(PendingPair { pair, lane });
             i += 2;
+            if lanes == 4 || i >= n_frames {
+                self.finish_batch(&batch, lanes, &mut candidates, &mut periodicity, &mut peak_fractions);
+                batch.clear();
+                lanes = 0;
+            }
         }
+        self.batch = batch;
         let tones = silence_tones(&mut candidates, &mut periodicity, &peak_fractions);
         let path = self.viterbi(&candidates);
         Ok(path
@@ -267,6 +270,51 @@ impl PitchTracker {
                 tone,
             })
             .collect())
+    }
+
+    /// Transforms the `lanes` pairs of `batch` that need it, then appends every frame of the
+    /// batch, in order: its unvoiced candidate, its voiced ones, periodicity and peak share.
+    fn finish_batch(
+        &mut self,
+        batch: &[PendingPair],
+        lanes: usize,
+        candidates: &mut Candidates,
+        periodicity: &mut Vec<f64>,
+        peak_fractions: &mut Vec<f64>,
+    ) {
+        let mut fractions = [[0.0; 2]; 4];
+        if lanes > 0 {
+            for lane in lanes..4 {
+                self.fft.set(lane, None, None);
+            }
+            let lags = self.ac.len();
+            self.fft.autocorrelate_inspecting(lags, |lane, power| {
+                if lane < lanes {
+                    fractions[lane] = peak_shares(power);
+                }
+            });
+        }
+        for pending in batch {
+            for (slot, prep) in pending.pair.iter().enumerate() {
+                let Some(prep) = prep else { continue };
+                let unvoiced = Candidate { f0_hz: 0.0, log2_f0: 0.0, strength: prep.unvoiced_strength };
+                candidates.all.push(unvoiced);
+                match pending.lane {
+                    Some(lane) if prep.needs_ac => {
+                        peak_fractions.push(fractions[lane][slot]);
+                        let mut ac = std::mem::take(&mut self.ac);
+                        self.fft.autocorrelation(lane, slot, &mut ac);
+                        self.ac = ac;
+                        periodicity.push(self.candidates(&mut candidates.all));
+                    }
+                    _ => {
+                        peak_fractions.push(0.0);
+                        periodicity.push(0.0);
+                    }
+                }
+                candidates.start.push(candidates.all.len());
+            }
+        }
     }
 
     /// Window frame `frame` into slot `slot` and decide whether it needs its autocorrelation.

@@ -6,9 +6,8 @@
 //! loudest frame. Levels are relative to that loudest frame, so a quiet and a loud copy of
 //! one recording segment identically, and a noisy room raises the floor with the noise.
 
-use crate::fft2::RealPairFft;
+use crate::fft2::RealPairFftX4;
 use crate::{Segment, SegmentKind};
-use rustfft::num_complex::Complex;
 
 /// Level and spectral shape of one frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,15 +19,19 @@ pub struct FrameSpectrum {
 }
 
 /// Computes [`FrameSpectrum`] per frame with a short Hann-windowed FFT, two frames per
-/// transform; owns its plan.
+/// transform and four transforms at a time ([`RealPairFftX4`]); owns its plans.
 pub struct FrameAnalyzer {
     rate_hz: f64,
     window: Vec<f32>,
-    fft: RealPairFft,
+    fft: RealPairFftX4,
 }
 
 /// Level assigned to frames with no energy at all.
 pub const SILENT_DB: f64 = -200.0;
+
+/// The features of a frame with no energy (what `frame_pairs` leaves where it has no pair).
+pub(crate) const SILENT_SPECTRUM: FrameSpectrum =
+    FrameSpectrum { level_dbfs: SILENT_DB, centroid_khz: 0.0, high_band_ratio: 0.0 };
 
 impl FrameAnalyzer {
     pub fn new(rate_hz: f64, n_fft: usize) -> Self {
@@ -37,7 +40,7 @@ impl FrameAnalyzer {
                 (0.5 - 0.5 * (2.0 * std::f64::consts::PI * (i as f64 + 0.5) / n_fft as f64).cos()) as f32
             })
             .collect();
-        FrameAnalyzer { rate_hz, window, fft: RealPairFft::new(n_fft) }
+        FrameAnalyzer { rate_hz, window, fft: RealPairFftX4::new(n_fft) }
     }
 
     /// Features of the frames centred at samples `centre_a` and `centre_b` (one transform for
@@ -49,6 +52,20 @@ impl FrameAnalyzer {
         centre_b: usize,
         hop: usize,
     ) -> (FrameSpectrum, FrameSpectrum) {
+        let mut out = [(SILENT_SPECTRUM, SILENT_SPECTRUM); 4];
+        self.frame_pairs(x, &[(centre_a, centre_b)], hop, &mut out);
+        out[0]
+    }
+
+    /// [`frame_pair`](Self::frame_pair) for up to four pairs of centres at once (one batch
+    /// transform): the features of pair j go to `out[j]`.
+    pub fn frame_pairs(
+        &mut self,
+        x: &[f32],
+        centres: &[(usize, usize)],
+        hop: usize,
+        out: &mut [(FrameSpectrum, FrameSpectrum); 4],
+    ) {
         let n = self.window.len();
         let level = |centre: usize| {
             let lo = centre.saturating_sub(hop / 2).min(x.len());
@@ -70,38 +87,42 @@ impl FrameAnalyzer {
             }
         };
         let inside = |centre: usize| centre >= n / 2 && centre - n / 2 + n <= x.len();
-        let buf = self.fft.input();
-        if inside(centre_a) && inside(centre_b) {
-            let (fa, fb) = (&x[centre_a - n / 2..][..n], &x[centre_b - n / 2..][..n]);
-            for (z, ((&a, &b), &w)) in buf.iter_mut().zip(fa.iter().zip(fb).zip(&self.window)) {
-                *z = Complex::new(a * w, b * w);
-            }
-        } else {
-            for (k, z) in buf.iter_mut().enumerate() {
-                *z = Complex::new(frame(centre_a, k) * self.window[k], frame(centre_b, k) * self.window[k]);
+        let window = &self.window;
+        for lane in 0..4 {
+            let Some(&(centre_a, centre_b)) = centres.get(lane) else {
+                self.fft.set_with(lane, |_| (0.0, 0.0));
+                continue;
+            };
+            if inside(centre_a) && inside(centre_b) {
+                let (fa, fb) = (&x[centre_a - n / 2..][..n], &x[centre_b - n / 2..][..n]);
+                self.fft.set_with(lane, |k| (fa[k] * window[k], fb[k] * window[k]));
+            } else {
+                self.fft.set_with(lane, |k| (frame(centre_a, k) * window[k], frame(centre_b, k) * window[k]));
             }
         }
         self.fft.forward();
         let df_khz = self.rate_hz / n as f64 / 1000.0;
-        let mut sums = [[0.0f64; 3]; 2];
-        for k in 0..=n / 2 {
-            let (a, b) = self.fft.split(k);
-            let f = k as f64 * df_khz;
-            for (acc, c) in sums.iter_mut().zip([a, b]) {
-                let p = c.norm_sqr() as f64;
-                acc[0] += p;
-                acc[1] += p * f;
-                if f >= 1.0 {
-                    acc[2] += p;
+        for (lane, &(centre_a, centre_b)) in centres.iter().enumerate().take(4) {
+            let mut sums = [[0.0f64; 3]; 2];
+            for k in 0..=n / 2 {
+                let (a, b) = self.fft.split(lane, k);
+                let f = k as f64 * df_khz;
+                for (acc, c) in sums.iter_mut().zip([a, b]) {
+                    let p = c.norm_sqr() as f64;
+                    acc[0] += p;
+                    acc[1] += p * f;
+                    if f >= 1.0 {
+                        acc[2] += p;
+                    }
                 }
             }
+            let shape = |level_dbfs: f64, [total, weighted, high]: [f64; 3]| FrameSpectrum {
+                level_dbfs,
+                centroid_khz: if total > 0.0 { weighted / total } else { 0.0 },
+                high_band_ratio: if total > 0.0 { high / total } else { 0.0 },
+            };
+            out[lane] = (shape(level(centre_a), sums[0]), shape(level(centre_b), sums[1]));
         }
-        let shape = |level_dbfs: f64, [total, weighted, high]: [f64; 3]| FrameSpectrum {
-            level_dbfs,
-            centroid_khz: if total > 0.0 { weighted / total } else { 0.0 },
-            high_band_ratio: if total > 0.0 { high / total } else { 0.0 },
-        };
-        (shape(level(centre_a), sums[0]), shape(level(centre_b), sums[1]))
     }
 }
 

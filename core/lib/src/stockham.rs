@@ -17,6 +17,7 @@
 
 use rustfft::num_complex::Complex;
 use rustfft::FftDirection;
+use std::ops::{Add, Mul, Neg, Sub};
 
 type C = Complex<f32>;
 
@@ -51,15 +52,45 @@ fn root(k: usize, n: usize) -> C {
     C::new(phase.cos() as f32, -phase.sin() as f32)
 }
 
+/// What the butterflies compute on: one complex number ([`C`]), or the same element of four
+/// transforms at once ([`C4`]). The kernels below are written once over it, so a batch of
+/// four performs, lane by lane, exactly the operations of a single transform.
+trait Cx: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<f32, Output = Self> {
+    type F: Copy
+        + Add<Output = Self::F>
+        + Sub<Output = Self::F>
+        + Mul<f32, Output = Self::F>
+        + Neg<Output = Self::F>;
+    fn new(re: Self::F, im: Self::F) -> Self;
+    fn re(self) -> Self::F;
+    fn im(self) -> Self::F;
+}
+
+impl Cx for C {
+    type F = f32;
+    #[inline(always)]
+    fn new(re: f32, im: f32) -> C {
+        C::new(re, im)
+    }
+    #[inline(always)]
+    fn re(self) -> f32 {
+        self.re
+    }
+    #[inline(always)]
+    fn im(self) -> f32 {
+        self.im
+    }
+}
+
 /// z·ω_4 = z·(−i), the forward transform's quarter turn.
 #[inline(always)]
-fn rot_quarter(z: C) -> C {
-    C::new(z.im, -z.re)
+fn rot_quarter<Z: Cx>(z: Z) -> Z {
+    Z::new(z.im(), -z.re())
 }
 
 /// The 4-point forward DFT of `a0..a3` (the radix-4 butterfly, and each half of radix 8).
 #[inline(always)]
-fn dft4(a0: C, a1: C, a2: C, a3: C) -> [C; 4] {
+fn dft4<Z: Cx>(a0: Z, a1: Z, a2: Z, a3: Z) -> [Z; 4] {
     let (t0, t1, t2) = (a0 + a2, a0 - a2, a1 + a3);
     let t3 = rot_quarter(a1 - a3);
     [t0 + t2, t1 + t3, t0 - t2, t1 - t3]
@@ -368,6 +399,266 @@ impl StockhamFft {
     }
 }
 
+/// Four floats: the same element of four transforms (see [`StockhamFft::process_prefix_x4`]).
+/// Every operation works lane by lane; the compiler maps them onto one SIMD register.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct F4(pub [f32; 4]);
+
+impl Add for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn add(self, o: F4) -> F4 {
+        F4(std::array::from_fn(|i| self.0[i] + o.0[i]))
+    }
+}
+
+impl Sub for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn sub(self, o: F4) -> F4 {
+        F4(std::array::from_fn(|i| self.0[i] - o.0[i]))
+    }
+}
+
+impl Mul<f32> for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn mul(self, k: f32) -> F4 {
+        F4(self.0.map(|v| v * k))
+    }
+}
+
+impl Mul for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn mul(self, o: F4) -> F4 {
+        F4(std::array::from_fn(|i| self.0[i] * o.0[i]))
+    }
+}
+
+impl Neg for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn neg(self) -> F4 {
+        F4(self.0.map(|v| -v))
+    }
+}
+
+/// One complex element of four transforms, split into its real and imaginary lanes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct C4 {
+    pub re: F4,
+    pub im: F4,
+}
+
+impl Add for C4 {
+    type Output = C4;
+    #[inline(always)]
+    fn add(self, o: C4) -> C4 {
+        C4 { re: self.re + o.re, im: self.im + o.im }
+    }
+}
+
+impl Sub for C4 {
+    type Output = C4;
+    #[inline(always)]
+    fn sub(self, o: C4) -> C4 {
+        C4 { re: self.re - o.re, im: self.im - o.im }
+    }
+}
+
+impl Mul<f32> for C4 {
+    type Output = C4;
+    #[inline(always)]
+    fn mul(self, k: f32) -> C4 {
+        C4 { re: self.re * k, im: self.im * k }
+    }
+}
+
+impl Cx for C4 {
+    type F = F4;
+    #[inline(always)]
+    fn new(re: F4, im: F4) -> C4 {
+        C4 { re, im }
+    }
+    #[inline(always)]
+    fn re(self) -> F4 {
+        self.re
+    }
+    #[inline(always)]
+    fn im(self) -> F4 {
+        self.im
+    }
+}
+
+impl C4 {
+    /// Each lane times `w`, as `Complex`'s product: (re·w.re − im·w.im, re·w.im + im·w.re).
+    #[inline(always)]
+    pub fn times(self, w: C) -> C4 {
+        C4 { re: self.re * w.re - self.im * w.im, im: self.re * w.im + self.im * w.re }
+    }
+}
+
+/// A batch's real and imaginary lanes, to read ...
+type Split4<'a> = (&'a [F4], &'a [F4]);
+/// ... and to write.
+type Split4Mut<'a> = (&'a mut [F4], &'a mut [F4]);
+
+/// How a pass treats the twiddles of its row p = 0 (all exactly 1): the first pass of radix
+/// 4 or 8 multiplies by them anyway, the other kernels skip them. Kept apart so each lane of
+/// a batch gets the bits of the single transform.
+#[derive(Clone, Copy, PartialEq)]
+enum RowZero {
+    Multiplied,
+    Skipped,
+}
+
+impl StockhamFft {
+    /// Four transforms of this length at once: element k of transform j is lane j of
+    /// `re[k]`, `im[k]`. In place, with `scratch_re`, `scratch_im` (each at least `len()`);
+    /// only bins `0..n_out` are then meaningful. Each lane gets exactly the bits
+    /// [`process_prefix`](Self::process_prefix) gives that transform alone, but every
+    /// butterfly now works on four transforms in one SIMD operation, with no shuffles between
+    /// split and interleaved numbers: the pitch tracker transforms its frames four pairs at a time.
+    pub fn process_prefix_x4(
+        &self,
+        re: &mut [F4],
+        im: &mut [F4],
+        scratch_re: &mut [F4],
+        scratch_im: &mut [F4],
+        n_out: usize,
+    ) {
+        let n = self.n;
+        let n_out = n_out.min(n);
+        assert!(
+            re.len() == n && im.len() == n && scratch_re.len() >= n && scratch_im.len() >= n,
+            "FFT buffer lengths"
+        );
+        let (scratch_re, scratch_im) = (&mut scratch_re[..n], &mut scratch_im[..n]);
+        // As in `process_prefix`: the inverse is conj(FFT(conj(x))).
+        let sign = if self.forward { 1.0 } else { -1.0 };
+        if !self.forward {
+            for v in im.iter_mut() {
+                *v = *v * sign;
+            }
+        }
+        let mut in_buf = true;
+        let mut roots_at = 0;
+        for (k, pass) in self.passes.iter().enumerate() {
+            let (x, y): (Split4, Split4Mut) = if in_buf {
+                ((&*re, &*im), (&mut *scratch_re, &mut *scratch_im))
+            } else {
+                ((&*scratch_re, &*scratch_im), (&mut *re, &mut *im))
+            };
+            let prefix_only = k + 1 == self.passes.len() && pass.len == pass.radix && n_out <= pass.stride;
+            let first = pass.stride == 1;
+            match pass.radix {
+                3 if prefix_only => last_pass_prefix_x4(pass, x, y, n_out, dft3),
+                4 if first => {
+                    self.pass_x4(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3), RowZero::Multiplied)
+                }
+                8 => self.pass_x4(pass, x, y, dft8, RowZero::Multiplied),
+                4 => self.pass_x4(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3), RowZero::Skipped),
+                2 => self.pass_x4(pass, x, y, |[a0, a1]| [a0 + a1, a0 - a1], RowZero::Skipped),
+                3 => self.pass_x4(pass, x, y, dft3, RowZero::Skipped),
+                r => {
+                    self.generic_x4(pass, &self.roots[roots_at..roots_at + r], x, y);
+                    roots_at += r;
+                }
+            }
+            in_buf = !in_buf;
+        }
+        if !in_buf {
+            re[..n_out].copy_from_slice(&scratch_re[..n_out]);
+            im[..n_out].copy_from_slice(&scratch_im[..n_out]);
+        }
+        if !self.forward {
+            for v in &mut im[..n_out] {
+                *v = *v * sign;
+            }
+        }
+    }
+
+    /// A pass of radix `R` on four transforms (see [`pass`](Self::pass): the same indices,
+    /// butterflies and twiddle products, each element four lanes wide).
+    #[inline(never)]
+    fn pass_x4<const R: usize>(
+        &self,
+        pass: &Pass,
+        (xr, xi): Split4,
+        (yr, yi): Split4Mut,
+        dft: impl Fn([C4; R]) -> [C4; R],
+        row_zero: RowZero,
+    ) {
+        let (m, s) = (pass.len / R, pass.stride);
+        let n = pass.len * s;
+        // Input q + s·(p + t·m) and output q + s·(R·p + u) are < n for q < s, p < m, t, u < R.
+        assert!(R * m == pass.len && xr.len() == n && xi.len() == n && yr.len() == n && yi.len() == n);
+        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + (R - 1) * m];
+        for p in 0..m {
+            let w = &tw[(R - 1) * p..(R - 1) * (p + 1)];
+            let skip_row = p == 0 && row_zero == RowZero::Skipped;
+            for q in 0..s {
+                // SAFETY: in bounds by the assertion above.
+                let c = dft(std::array::from_fn(|t| unsafe {
+                    let i = q + s * (p + t * m);
+                    C4 { re: *xr.get_unchecked(i), im: *xi.get_unchecked(i) }
+                }));
+                for u in 0..R {
+                    let v = if u == 0 || skip_row { c[u] } else { c[u].times(w[u - 1]) };
+                    let o = q + s * (R * p + u);
+                    // SAFETY: as above.
+                    unsafe {
+                        *yr.get_unchecked_mut(o) = v.re;
+                        *yi.get_unchecked_mut(o) = v.im;
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`generic`](Self::generic) on four transforms.
+    fn generic_x4(&self, pass: &Pass, roots: &[C], (xr, xi): Split4, (yr, yi): Split4Mut) {
+        let (r, m, s) = (pass.radix, pass.len / pass.radix, pass.stride);
+        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + (r - 1) * m];
+        for p in 0..m {
+            for q in 0..s {
+                for u in 0..r {
+                    let mut acc = C4::default();
+                    for t in 0..r {
+                        let i = q + s * (p + t * m);
+                        acc = acc + C4 { re: xr[i], im: xi[i] }.times(roots[(t * u) % r]);
+                    }
+                    let w = if u == 0 { C::new(1.0, 0.0) } else { tw[(r - 1) * p + u - 1] };
+                    let v = acc.times(w);
+                    let o = q + s * (r * p + u);
+                    (yr[o], yi[o]) = (v.re, v.im);
+                }
+            }
+        }
+    }
+}
+
+/// [`last_pass_prefix`] on four transforms.
+#[inline(never)]
+fn last_pass_prefix_x4<const R: usize>(
+    pass: &Pass,
+    (xr, xi): Split4,
+    (yr, yi): Split4Mut,
+    n_out: usize,
+    dft: impl Fn([C4; R]) -> [C4; R],
+) {
+    let s = pass.stride;
+    assert!(pass.len == R && n_out <= s && xr.len() == R * s && xi.len() == R * s);
+    for (q, (r, i)) in yr[..n_out].iter_mut().zip(&mut yi[..n_out]).enumerate() {
+        // SAFETY: q + s·t < s·R = the length of x, by the assertion above.
+        let c = dft(std::array::from_fn(|t| unsafe {
+            C4 { re: *xr.get_unchecked(q + s * t), im: *xi.get_unchecked(q + s * t) }
+        }));
+        (*r, *i) = (c[0].re, c[0].im);
+    }
+}
+
 /// Bins `0..n_out` (at most the stride) of a last pass on a single row (`len` = `R`): bin q
 /// is the butterfly's output 0 (untwiddled) on inputs `q + stride·t`, as in
 /// [`StockhamFft::pass`]; the other outputs are not computed.
@@ -399,26 +690,26 @@ fn as_floats(z: &mut [C]) -> &mut [f32] {
 
 /// The 8-point DFT as two 4-point ones (even and odd inputs) and the ω_8 rotations.
 #[inline(always)]
-fn dft8(a: [C; 8]) -> [C; 8] {
+fn dft8<Z: Cx>(a: [Z; 8]) -> [Z; 8] {
     let h = std::f32::consts::FRAC_1_SQRT_2;
     let e = dft4(a[0], a[2], a[4], a[6]);
     let o = dft4(a[1], a[3], a[5], a[7]);
     let o1 = rot_quarter(o[1]);
-    let o1 = C::new((o[1].re + o1.re) * h, (o[1].im + o1.im) * h); // ω_8 · o[1]
+    let o1 = Z::new((o[1].re() + o1.re()) * h, (o[1].im() + o1.im()) * h); // ω_8 · o[1]
     let o2 = rot_quarter(o[2]); // ω_8² · o[2]
     let o3 = rot_quarter(o[3]);
-    let o3 = C::new((o3.re - o[3].re) * h, (o3.im - o[3].im) * h); // ω_8³ · o[3]
+    let o3 = Z::new((o3.re() - o[3].re()) * h, (o3.im() - o[3].im()) * h); // ω_8³ · o[3]
     [e[0] + o[0], e[1] + o1, e[2] + o2, e[3] + o3, e[0] - o[0], e[1] - o1, e[2] - o2, e[3] - o3]
 }
 
 /// The 3-point DFT.
 #[inline(always)]
-fn dft3([a0, a1, a2]: [C; 3]) -> [C; 3] {
+fn dft3<Z: Cx>([a0, a1, a2]: [Z; 3]) -> [Z; 3] {
     let h = -0.866_025_4_f32; // −sin(2π/3)
     let sum = a1 + a2;
     let t = a0 - sum * 0.5;
     let d = (a1 - a2) * h;
-    let u = C::new(-d.im, d.re); // i·h·(a1 − a2)
+    let u = Z::new(-d.im(), d.re()); // i·h·(a1 − a2)
     [a0 + sum, t + u, t - u]
 }
 
@@ -514,6 +805,39 @@ mod tests {
                         (whole[k].re.to_bits(), whole[k].im.to_bits()),
                         "n {n} prefix {n_out} {direction:?} bin {k}"
                     );
+                }
+            }
+        }
+    }
+
+    /// Each lane of a batch of four has exactly the bits of its transform done alone, for
+    /// every kind of pass (radix 8, 4, 3, 2, the cut-short last pass and a prime radix).
+    #[test]
+    fn a_batch_of_four_has_each_transforms_bits() {
+        for (n, n_out) in
+            [(384usize, 86), (384, 384), (128, 128), (256, 256), (96, 40), (6, 6), (12, 3), (10, 10), (7, 7)]
+        {
+            for direction in [FftDirection::Forward, FftDirection::Inverse] {
+                let fft = StockhamFft::new(n, direction);
+                let lanes: Vec<Vec<C>> = (0..4)
+                    .map(|j| {
+                        signal(n + 3 * j).into_iter().skip(3 * j).map(|z| z * (1.0 + j as f32)).collect()
+                    })
+                    .collect();
+                let mut re: Vec<F4> = (0..n).map(|k| F4(std::array::from_fn(|j| lanes[j][k].re))).collect();
+                let mut im: Vec<F4> = (0..n).map(|k| F4(std::array::from_fn(|j| lanes[j][k].im))).collect();
+                let (mut sr, mut si) = (vec![F4::default(); n], vec![F4::default(); n]);
+                fft.process_prefix_x4(&mut re, &mut im, &mut sr, &mut si, n_out);
+                for (j, lane) in lanes.iter().enumerate() {
+                    let mut alone = lane.clone();
+                    fft.process_prefix(&mut alone, &mut vec![C::new(0.0, 0.0); n], n_out);
+                    for k in 0..n_out {
+                        assert_eq!(
+                            (re[k].0[j].to_bits(), im[k].0[j].to_bits()),
+                            (alone[k].re.to_bits(), alone[k].im.to_bits()),
+                            "n {n} prefix {n_out} {direction:?} lane {j} bin {k}"
+                        );
+                    }
                 }
             }
         }

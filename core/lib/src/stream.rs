@@ -522,11 +522,12 @@ impl BlockAnalysis {
             self.pending = None;
             rest = &rest[1..];
         }
-        let mut pairs = rest.chunks_exact(2);
-        for pair in &mut pairs {
-            analyzer.pulse_pair(x, x0, pair[0], Some(pair[1]), &mut self.pulses);
+        // Whole pairs, four to a batch transform; an odd one waits for the next block.
+        let whole = rest.len() / 2 * 2;
+        for group in rest[..whole].chunks(8) {
+            analyzer.pulse_pairs(x, x0, group, &mut self.pulses);
         }
-        if let [odd] = pairs.remainder() {
+        if let [odd] = &rest[whole..] {
             let mut samples = self.pending.take().map(|p| p.samples).unwrap_or_default();
             samples.clear();
             copy_pulse(x, x0, *odd, n, &mut samples);
