@@ -12,8 +12,12 @@
 //! Each pass of radix `r` reads a sequence of length `len` at stride `stride` and writes
 //! its `r` sub-transforms interleaved (the Stockham ordering), so no bit-reversal pass is
 //! needed: `y[q + stride·(r·p + u)] = ω_len^(p·u) · Σ_t x[q + stride·(p + t·len/r)] · ω_r^(t·u)`.
-//! The passes work on split complex numbers (see [`StockhamFft::process`]) and alternate
-//! between the scratch and the buffer's memory; the result is interleaved back at the end.
+//!
+//! Transforms run four at a time ([`StockhamFft::process_prefix_x4`]): every element is four
+//! lanes, one per transform ([`F4`], [`C4`]), so each butterfly is a handful of SIMD
+//! operations on whole registers (simd128 in the browser) with no shuffles, and the passes
+//! alternate between the buffer and the scratch. The analysis has many short frames to
+//! transform; [`StockhamFft::process`] is a batch of one.
 
 use rustfft::num_complex::Complex;
 use rustfft::FftDirection;
@@ -38,10 +42,6 @@ pub struct StockhamFft {
     forward: bool,
     passes: Vec<Pass>,
     twiddles: Vec<C>,
-    /// The first pass's twiddles again, by column and split (the real parts of u = 1 for
-    /// every p, their imaginary parts, then u = 2 …): its loop over p loads four of them at
-    /// once, where rows of complex numbers would be gathered a float at a time.
-    first_twiddles: Vec<f32>,
     /// ω_r^k (k < r) of each pass with a radix above 4, in pass order.
     roots: Vec<C>,
 }
@@ -50,50 +50,6 @@ pub struct StockhamFft {
 fn root(k: usize, n: usize) -> C {
     let phase = 2.0 * std::f64::consts::PI * (k % n) as f64 / n as f64;
     C::new(phase.cos() as f32, -phase.sin() as f32)
-}
-
-/// What the butterflies compute on: one complex number ([`C`]), or the same element of four
-/// transforms at once ([`C4`]). The kernels below are written once over it, so a batch of
-/// four performs, lane by lane, exactly the operations of a single transform.
-trait Cx: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<f32, Output = Self> {
-    type F: Copy
-        + Add<Output = Self::F>
-        + Sub<Output = Self::F>
-        + Mul<f32, Output = Self::F>
-        + Neg<Output = Self::F>;
-    fn new(re: Self::F, im: Self::F) -> Self;
-    fn re(self) -> Self::F;
-    fn im(self) -> Self::F;
-}
-
-impl Cx for C {
-    type F = f32;
-    #[inline(always)]
-    fn new(re: f32, im: f32) -> C {
-        C::new(re, im)
-    }
-    #[inline(always)]
-    fn re(self) -> f32 {
-        self.re
-    }
-    #[inline(always)]
-    fn im(self) -> f32 {
-        self.im
-    }
-}
-
-/// z·ω_4 = z·(−i), the forward transform's quarter turn.
-#[inline(always)]
-fn rot_quarter<Z: Cx>(z: Z) -> Z {
-    Z::new(z.im(), -z.re())
-}
-
-/// The 4-point forward DFT of `a0..a3` (the radix-4 butterfly, and each half of radix 8).
-#[inline(always)]
-fn dft4<Z: Cx>(a0: Z, a1: Z, a2: Z, a3: Z) -> [Z; 4] {
-    let (t0, t1, t2) = (a0 + a2, a0 - a2, a1 + a3);
-    let t3 = rot_quarter(a1 - a3);
-    [t0 + t2, t1 + t3, t0 - t2, t1 - t3]
 }
 
 impl StockhamFft {
@@ -145,15 +101,7 @@ impl StockhamFft {
                 roots.extend((0..pass.radix).map(|k| root(k, pass.radix)));
             }
         }
-        let mut first_twiddles = Vec::new();
-        if let Some(&Pass { radix, len, twiddle_at, .. }) = passes.first() {
-            let row = |p: usize| &twiddles[twiddle_at + (radix - 1) * p..][..radix - 1];
-            for u in 1..radix {
-                first_twiddles.extend((0..len / radix).map(|p| row(p)[u - 1].re));
-                first_twiddles.extend((0..len / radix).map(|p| row(p)[u - 1].im));
-            }
-        }
-        StockhamFft { n, forward, passes, twiddles, first_twiddles, roots }
+        StockhamFft { n, forward, passes, twiddles, roots }
     }
 
     pub fn len(&self) -> usize {
@@ -164,237 +112,33 @@ impl StockhamFft {
         false
     }
 
-    /// Scratch `process` needs (the length of the transform).
+    /// Scratch `process` needs, in complex numbers: room for a batch's four lanes, twice.
     pub fn scratch_len(&self) -> usize {
-        self.n
+        8 * self.n
     }
 
     /// Transforms `buf` (length `len()`) in place, unnormalised, using `scratch`
-    /// (at least `scratch_len()` long).
-    ///
-    /// The passes run on split complex numbers (real parts in one array, imaginary parts in
-    /// another): each butterfly row is then plain float arrays that the compiler vectorises
-    /// (four lanes of simd128 in the browser), where interleaved `re, im` pairs stay scalar.
-    /// The input is split into the scratch, the passes alternate between the scratch and
-    /// the buffer's own memory, and the result is interleaved back.
+    /// (at least `scratch_len()` long): a batch of one (see [`process_prefix_x4`](Self::process_prefix_x4)).
     pub fn process(&self, buf: &mut [C], scratch: &mut [C]) {
         self.process_prefix(buf, scratch, self.n);
     }
 
-    /// [`process`](Self::process) when only bins `0..n_out` of the result are wanted (the
-    /// pitch tracker reads 86 lags of a 384-point autocorrelation): those bins get exactly
-    /// the values `process` gives them, the rest of `buf` is left unspecified. A last pass of
-    /// radix 3 on a single row (each output bin below its stride the sum of three inputs)
-    /// computes only the bins wanted, and only those are interleaved back.
+    /// [`process`](Self::process) when only bins `0..n_out` of the result are wanted: those
+    /// bins get exactly the values `process` gives them, the rest of `buf` is left unspecified.
     pub fn process_prefix(&self, buf: &mut [C], scratch: &mut [C], n_out: usize) {
         let n = self.n;
         let n_out = n_out.min(n);
-        assert!(buf.len() == n && scratch.len() >= n, "FFT buffer lengths");
-        // The kernels are the forward transform's; the inverse is conj(FFT(conj(x))).
-        let sign = if self.forward { 1.0 } else { -1.0 };
-        let a = as_floats(&mut scratch[..n]);
-        {
-            let (ar, ai) = a.split_at_mut(n);
-            for ((r, i), z) in ar.iter_mut().zip(ai.iter_mut()).zip(buf.iter()) {
-                (*r, *i) = (z.re, sign * z.im);
-            }
+        assert!(buf.len() == n && scratch.len() >= 8 * n, "FFT buffer lengths");
+        let lanes = as_lanes(&mut scratch[..8 * n]);
+        let (re, rest) = lanes.split_at_mut(n);
+        let (im, rest) = rest.split_at_mut(n);
+        let (scratch_re, scratch_im) = rest.split_at_mut(n);
+        for ((r, i), z) in re.iter_mut().zip(im.iter_mut()).zip(buf.iter()) {
+            (*r, *i) = (F4([z.re, 0.0, 0.0, 0.0]), F4([z.im, 0.0, 0.0, 0.0]));
         }
-        let b = as_floats(buf);
-        let mut in_a = true;
-        let mut roots_at = 0;
-        for (k, pass) in self.passes.iter().enumerate() {
-            let (x, y): (&[f32], &mut [f32]) = if in_a { (&*a, &mut *b) } else { (&*b, &mut *a) };
-            let (x, y) = (x.split_at(n), y.split_at_mut(n));
-            let prefix_only = k + 1 == self.passes.len() && pass.len == pass.radix && n_out <= pass.stride;
-            match pass.radix {
-                3 if prefix_only => last_pass_prefix(pass, x, y, n_out, dft3),
-                4 if pass.stride == 1 => self.first_pass(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3)),
-                // A radix 8 is only ever the first pass's (see `new`).
-                8 => self.first_pass(pass, x, y, dft8),
-                // Later 4s come after 4s or an 8 (see `new`): their stride is a multiple of 4.
-                4 => self.pass4_by_fours(pass, x, y),
-                2 => self.pass(pass, x, y, |[a0, a1]| [a0 + a1, a0 - a1]),
-                3 => self.pass(pass, x, y, dft3),
-                r => {
-                    self.generic(pass, &self.roots[roots_at..roots_at + r], x, y);
-                    roots_at += r;
-                }
-            }
-            in_a = !in_a;
-        }
-        if !in_a {
-            // The result is in the buffer's memory, still split.
-            a[..n_out].copy_from_slice(&b[..n_out]);
-            a[n..n + n_out].copy_from_slice(&b[n..n + n_out]);
-        }
-        let (ar, ai) = a.split_at(n);
-        for ((z, &r), &i) in buf[..n_out].iter_mut().zip(ar).zip(ai) {
-            *z = C::new(r, sign * i);
-        }
-    }
-
-    /// One pass of radix `R` with the butterfly `dft` (ω_R-sums of its `R` inputs), from the
-    /// split sequence `x` (real, imaginary) to `y`.
-    // Not inlined: as a function's own arguments the four slices are known not to alias,
-    // which lets the compiler vectorise the loop over q.
-    #[inline(never)]
-    fn pass<const R: usize>(
-        &self,
-        pass: &Pass,
-        (xr, xi): (&[f32], &[f32]),
-        (yr, yi): (&mut [f32], &mut [f32]),
-        dft: impl Fn([C; R]) -> [C; R],
-    ) {
-        let (m, s) = (pass.len / R, pass.stride);
-        let n = pass.len * s;
-        // Every index below is < n: input q + s·(p + t·m) and output q + s·(R·p + u), with
-        // q < s, p < m, t and u < R, and s·R·m = n. Checked once here instead of per access.
-        assert!(R * m == pass.len && xr.len() == n && xi.len() == n && yr.len() == n && yi.len() == n);
-        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + (R - 1) * m];
-        for p in 0..m {
-            let w = &tw[(R - 1) * p..(R - 1) * (p + 1)];
-            for q in 0..s {
-                // SAFETY: in bounds by the assertion above (see the index ranges there).
-                let c = dft(std::array::from_fn(|t| unsafe {
-                    let i = q + s * (p + t * m);
-                    C::new(*xr.get_unchecked(i), *xi.get_unchecked(i))
-                }));
-                for u in 0..R {
-                    // Row 0's twiddles (and every u = 0) are 1.
-                    let v = if u == 0 || p == 0 { c[u] } else { c[u] * w[u - 1] };
-                    let o = q + s * (R * p + u);
-                    // SAFETY: as above.
-                    unsafe {
-                        *yr.get_unchecked_mut(o) = v.re;
-                        *yi.get_unchecked_mut(o) = v.im;
-                    }
-                }
-            }
-        }
-    }
-
-    /// [`pass`](Self::pass) of radix 4 after the first (its stride a multiple of 4): q goes
-    /// four at a time, each operation on four lanes at once (the same operations as `dft4`
-    /// and the twiddle products, lane by lane). The compiler vectorised `pass`'s loop over q
-    /// only from 16 iterations on, and left it scalar wherever a row had twiddles: the
-    /// second passes of 128, 256 and 384 points (stride 4 or 8) ran a float at a time.
-    #[inline(never)]
-    fn pass4_by_fours(&self, pass: &Pass, (xr, xi): (&[f32], &[f32]), (yr, yi): (&mut [f32], &mut [f32])) {
-        type V = [f32; 4];
-        let add = |a: V, b: V| -> V { std::array::from_fn(|i| a[i] + b[i]) };
-        let sub = |a: V, b: V| -> V { std::array::from_fn(|i| a[i] - b[i]) };
-        let (m, s) = (pass.len / 4, pass.stride);
-        let n = pass.len * s;
-        assert!(
-            4 * m == pass.len && s.is_multiple_of(4) && [xr.len(), xi.len(), yr.len(), yi.len()] == [n; 4]
-        );
-        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + 3 * m];
-        // Every four lanes read, q + s·(p + t·m) + 0..4, and written, q + s·(4p + u) + 0..4,
-        // lie below s·4m = n for q ≤ s − 4, p < m and t, u < 4: checked once, by the assertion.
-        // SAFETY: `i + 4 ≤ x.len()` (above); [f32; 4] has the alignment of f32.
-        let load = |x: &[f32], i: usize| -> V { unsafe { x.as_ptr().add(i).cast::<V>().read() } };
-        for p in 0..m {
-            for q in (0..s).step_by(4) {
-                let at = |t: usize| q + s * (p + t * m);
-                let (ar, ai): ([V; 4], [V; 4]) =
-                    (std::array::from_fn(|t| load(xr, at(t))), std::array::from_fn(|t| load(xi, at(t))));
-                // dft4: t0 = a0 + a2, t1 = a0 − a2, t2 = a1 + a3, t3 = −i·(a1 − a3).
-                let (t0r, t0i, t1r, t1i) =
-                    (add(ar[0], ar[2]), add(ai[0], ai[2]), sub(ar[0], ar[2]), sub(ai[0], ai[2]));
-                let (t2r, t2i) = (add(ar[1], ar[3]), add(ai[1], ai[3]));
-                let (dr, di) = (sub(ar[1], ar[3]), sub(ai[1], ai[3]));
-                let (t3r, t3i): (V, V) = (di, std::array::from_fn(|i| -dr[i]));
-                let c = [
-                    (add(t0r, t2r), add(t0i, t2i)),
-                    (add(t1r, t3r), add(t1i, t3i)),
-                    (sub(t0r, t2r), sub(t0i, t2i)),
-                    (sub(t1r, t3r), sub(t1i, t3i)),
-                ];
-                for (u, (cr, ci)) in c.into_iter().enumerate() {
-                    let (vr, vi): (V, V) = if u == 0 || p == 0 {
-                        (cr, ci)
-                    } else {
-                        // The product of Complex: (c.re·w.re − c.im·w.im, c.re·w.im + c.im·w.re).
-                        let w = tw[3 * p + u - 1];
-                        (
-                            std::array::from_fn(|i| cr[i] * w.re - ci[i] * w.im),
-                            std::array::from_fn(|i| cr[i] * w.im + ci[i] * w.re),
-                        )
-                    };
-                    let o = q + s * (4 * p + u);
-                    // SAFETY: o + 4 ≤ n (see `load`).
-                    unsafe {
-                        yr.as_mut_ptr().add(o).cast::<V>().write(vr);
-                        yi.as_mut_ptr().add(o).cast::<V>().write(vi);
-                    }
-                }
-            }
-        }
-    }
-
-    /// [`pass`](Self::pass) for the first pass (stride 1), whose loop over `q` has a single
-    /// iteration: here the loop over `p` is the inner one, so that it vectorises (its loads
-    /// are `R` runs of consecutive inputs, as are its twiddles (by column, see
-    /// `first_twiddles`); its stores are interleaved by `R`).
-    #[inline(never)]
-    fn first_pass<const R: usize>(
-        &self,
-        pass: &Pass,
-        (xr, xi): (&[f32], &[f32]),
-        (yr, yi): (&mut [f32], &mut [f32]),
-        dft: impl Fn([C; R]) -> [C; R],
-    ) {
-        let m = pass.len / R;
-        let n = pass.len;
-        // Input p + t·m and output R·p + u are < n for p < m, t and u < R.
-        assert!(pass.stride == 1 && R * m == n && [xr.len(), xi.len(), yr.len(), yi.len()] == [n; 4]);
-        // Real parts of column u at 2(u − 1)·m + p, imaginary parts m further on.
-        let tw = &self.first_twiddles[..2 * (R - 1) * m];
-        for p in 0..m {
-            // SAFETY: in bounds by the assertion above.
-            let c = dft(std::array::from_fn(|t| unsafe {
-                C::new(*xr.get_unchecked(p + t * m), *xi.get_unchecked(p + t * m))
-            }));
-            for u in 0..R {
-                // Row 0's twiddles are exactly 1: multiplying by them changes no value.
-                // SAFETY: 2(u − 1)·m + m + p < 2(R − 1)·m for u < R and p < m.
-                let w = |u: usize| unsafe {
-                    C::new(*tw.get_unchecked(2 * (u - 1) * m + p), *tw.get_unchecked((2 * u - 1) * m + p))
-                };
-                let v = if u == 0 { c[0] } else { c[u] * w(u) };
-                // SAFETY: as above.
-                unsafe {
-                    *yr.get_unchecked_mut(R * p + u) = v.re;
-                    *yi.get_unchecked_mut(R * p + u) = v.im;
-                }
-            }
-        }
-    }
-
-    /// A pass of any radix: direct O(r²) butterflies with the table `roots` (ω_r^k).
-    fn generic(
-        &self,
-        pass: &Pass,
-        roots: &[C],
-        (xr, xi): (&[f32], &[f32]),
-        (yr, yi): (&mut [f32], &mut [f32]),
-    ) {
-        let (r, m, s) = (pass.radix, pass.len / pass.radix, pass.stride);
-        let tw = &self.twiddles[pass.twiddle_at..pass.twiddle_at + (r - 1) * m];
-        for p in 0..m {
-            for q in 0..s {
-                for u in 0..r {
-                    let mut acc = C::new(0.0, 0.0);
-                    for t in 0..r {
-                        let i = q + s * (p + t * m);
-                        acc += C::new(xr[i], xi[i]) * roots[(t * u) % r];
-                    }
-                    let w = if u == 0 { C::new(1.0, 0.0) } else { tw[(r - 1) * p + u - 1] };
-                    let v = acc * w;
-                    let o = q + s * (r * p + u);
-                    (yr[o], yi[o]) = (v.re, v.im);
-                }
-            }
+        self.process_prefix_x4(re, im, scratch_re, scratch_im, n_out);
+        for ((z, r), i) in buf[..n_out].iter_mut().zip(&*re).zip(&*im) {
+            *z = C::new(r.0[0], i.0[0]);
         }
     }
 }
@@ -402,6 +146,7 @@ impl StockhamFft {
 /// Four floats: the same element of four transforms (see [`StockhamFft::process_prefix_x4`]).
 /// Every operation works lane by lane; the compiler maps them onto one SIMD register.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(transparent)]
 pub struct F4(pub [f32; 4]);
 
 impl Add for F4 {
@@ -475,22 +220,6 @@ impl Mul<f32> for C4 {
     }
 }
 
-impl Cx for C4 {
-    type F = F4;
-    #[inline(always)]
-    fn new(re: F4, im: F4) -> C4 {
-        C4 { re, im }
-    }
-    #[inline(always)]
-    fn re(self) -> F4 {
-        self.re
-    }
-    #[inline(always)]
-    fn im(self) -> F4 {
-        self.im
-    }
-}
-
 impl C4 {
     /// Each lane times `w`, as `Complex`'s product: (re·w.re − im·w.im, re·w.im + im·w.re).
     #[inline(always)]
@@ -535,7 +264,7 @@ impl StockhamFft {
             "FFT buffer lengths"
         );
         let (scratch_re, scratch_im) = (&mut scratch_re[..n], &mut scratch_im[..n]);
-        // As in `process_prefix`: the inverse is conj(FFT(conj(x))).
+        // The kernels are the forward transform's; the inverse is conj(FFT(conj(x))).
         let sign = if self.forward { 1.0 } else { -1.0 };
         if !self.forward {
             for v in im.iter_mut() {
@@ -554,11 +283,9 @@ impl StockhamFft {
             let first = pass.stride == 1;
             match pass.radix {
                 3 if prefix_only => last_pass_prefix_x4(pass, x, y, n_out, dft3),
-                4 if first => {
-                    self.pass_x4(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3), RowZero::Multiplied)
-                }
+                4 if first => self.pass_x4(pass, x, y, dft4, RowZero::Multiplied),
                 8 => self.pass_x4(pass, x, y, dft8, RowZero::Multiplied),
-                4 => self.pass_x4(pass, x, y, |[a0, a1, a2, a3]| dft4(a0, a1, a2, a3), RowZero::Skipped),
+                4 => self.pass_x4(pass, x, y, dft4, RowZero::Skipped),
                 2 => self.pass_x4(pass, x, y, |[a0, a1]| [a0 + a1, a0 - a1], RowZero::Skipped),
                 3 => self.pass_x4(pass, x, y, dft3, RowZero::Skipped),
                 r => {
@@ -639,7 +366,9 @@ impl StockhamFft {
     }
 }
 
-/// [`last_pass_prefix`] on four transforms.
+/// Bins `0..n_out` (at most the stride) of a last pass on a single row (`len` = `R`): bin q
+/// is the butterfly's output 0 (untwiddled) on inputs `q + stride·t`, as in
+/// [`StockhamFft::pass_x4`]; the other outputs are not computed.
 #[inline(never)]
 fn last_pass_prefix_x4<const R: usize>(
     pass: &Pass,
@@ -659,58 +388,51 @@ fn last_pass_prefix_x4<const R: usize>(
     }
 }
 
-/// Bins `0..n_out` (at most the stride) of a last pass on a single row (`len` = `R`): bin q
-/// is the butterfly's output 0 (untwiddled) on inputs `q + stride·t`, as in
-/// [`StockhamFft::pass`]; the other outputs are not computed.
-#[inline(never)]
-fn last_pass_prefix<const R: usize>(
-    pass: &Pass,
-    (xr, xi): (&[f32], &[f32]),
-    (yr, yi): (&mut [f32], &mut [f32]),
-    n_out: usize,
-    dft: impl Fn([C; R]) -> [C; R],
-) {
-    let s = pass.stride;
-    assert!(pass.len == R && n_out <= s && xr.len() == R * s && xi.len() == R * s);
-    for (q, (r, i)) in yr[..n_out].iter_mut().zip(&mut yi[..n_out]).enumerate() {
-        // SAFETY: q + s·t < s·R = the length of x, by the assertion above.
-        let c = dft(std::array::from_fn(|t| unsafe {
-            C::new(*xr.get_unchecked(q + s * t), *xi.get_unchecked(q + s * t))
-        }));
-        (*r, *i) = (c[0].re, c[0].im);
-    }
+/// z·ω_4 = z·(−i), the forward transform's quarter turn.
+#[inline(always)]
+fn rot_quarter(z: C4) -> C4 {
+    C4 { re: z.im, im: -z.re }
 }
 
-/// `n` complex numbers as their `2n` floats.
-fn as_floats(z: &mut [C]) -> &mut [f32] {
-    // SAFETY: num_complex::Complex<f32> is #[repr(C)] { re: f32, im: f32 }: two floats, no
-    // padding, the alignment of f32; the view borrows `z` mutably for its whole life.
-    unsafe { std::slice::from_raw_parts_mut(z.as_mut_ptr().cast::<f32>(), 2 * z.len()) }
+/// The 4-point forward DFT (the radix-4 butterfly, and each half of radix 8).
+#[inline(always)]
+fn dft4([a0, a1, a2, a3]: [C4; 4]) -> [C4; 4] {
+    let (t0, t1, t2) = (a0 + a2, a0 - a2, a1 + a3);
+    let t3 = rot_quarter(a1 - a3);
+    [t0 + t2, t1 + t3, t0 - t2, t1 - t3]
 }
 
 /// The 8-point DFT as two 4-point ones (even and odd inputs) and the ω_8 rotations.
 #[inline(always)]
-fn dft8<Z: Cx>(a: [Z; 8]) -> [Z; 8] {
+fn dft8(a: [C4; 8]) -> [C4; 8] {
     let h = std::f32::consts::FRAC_1_SQRT_2;
-    let e = dft4(a[0], a[2], a[4], a[6]);
-    let o = dft4(a[1], a[3], a[5], a[7]);
+    let e = dft4([a[0], a[2], a[4], a[6]]);
+    let o = dft4([a[1], a[3], a[5], a[7]]);
     let o1 = rot_quarter(o[1]);
-    let o1 = Z::new((o[1].re() + o1.re()) * h, (o[1].im() + o1.im()) * h); // ω_8 · o[1]
+    let o1 = C4 { re: (o[1].re + o1.re) * h, im: (o[1].im + o1.im) * h }; // ω_8 · o[1]
     let o2 = rot_quarter(o[2]); // ω_8² · o[2]
     let o3 = rot_quarter(o[3]);
-    let o3 = Z::new((o3.re() - o[3].re()) * h, (o3.im() - o[3].im()) * h); // ω_8³ · o[3]
+    let o3 = C4 { re: (o3.re - o[3].re) * h, im: (o3.im - o[3].im) * h }; // ω_8³ · o[3]
     [e[0] + o[0], e[1] + o1, e[2] + o2, e[3] + o3, e[0] - o[0], e[1] - o1, e[2] - o2, e[3] - o3]
 }
 
 /// The 3-point DFT.
 #[inline(always)]
-fn dft3<Z: Cx>([a0, a1, a2]: [Z; 3]) -> [Z; 3] {
+fn dft3([a0, a1, a2]: [C4; 3]) -> [C4; 3] {
     let h = -0.866_025_4_f32; // −sin(2π/3)
     let sum = a1 + a2;
     let t = a0 - sum * 0.5;
     let d = (a1 - a2) * h;
-    let u = Z::new(-d.im(), d.re()); // i·h·(a1 − a2)
+    let u = C4 { re: -d.im, im: d.re }; // i·h·(a1 − a2)
     [a0 + sum, t + u, t - u]
+}
+
+/// `n` complex numbers as `n / 2` elements of four lanes (`n` even).
+fn as_lanes(z: &mut [C]) -> &mut [F4] {
+    // SAFETY: num_complex::Complex<f32> is #[repr(C)] { re: f32, im: f32 } and F4 is
+    // #[repr(transparent)] over [f32; 4]: both are plain floats with the alignment of f32, so
+    // 2k complex numbers are exactly k elements; the view borrows `z` mutably for its life.
+    unsafe { std::slice::from_raw_parts_mut(z.as_mut_ptr().cast::<F4>(), z.len() / 2) }
 }
 
 #[cfg(test)]
@@ -796,7 +518,7 @@ mod tests {
                 let fft = StockhamFft::new(n, direction);
                 let mut whole = signal(n);
                 let mut prefix = whole.clone();
-                let mut scratch = vec![C::new(0.0, 0.0); n];
+                let mut scratch = vec![C::new(0.0, 0.0); 8 * n];
                 fft.process(&mut whole, &mut scratch);
                 fft.process_prefix(&mut prefix, &mut scratch, n_out);
                 for k in 0..n_out {
@@ -830,7 +552,7 @@ mod tests {
                 fft.process_prefix_x4(&mut re, &mut im, &mut sr, &mut si, n_out);
                 for (j, lane) in lanes.iter().enumerate() {
                     let mut alone = lane.clone();
-                    fft.process_prefix(&mut alone, &mut vec![C::new(0.0, 0.0); n], n_out);
+                    fft.process_prefix(&mut alone, &mut vec![C::new(0.0, 0.0); fft.scratch_len()], n_out);
                     for k in 0..n_out {
                         assert_eq!(
                             (re[k].0[j].to_bits(), im[k].0[j].to_bits()),
@@ -849,7 +571,7 @@ mod tests {
         for n in [6usize, 12, 64, 243, 384, 770] {
             let x = signal(n);
             let mut buf = x.clone();
-            let mut scratch = vec![C::new(0.0, 0.0); n];
+            let mut scratch = vec![C::new(0.0, 0.0); 8 * n];
             StockhamFft::new(n, FftDirection::Forward).process(&mut buf, &mut scratch);
             StockhamFft::new(n, FftDirection::Inverse).process(&mut buf, &mut scratch);
             for (b, v) in buf.iter().zip(&x) {
