@@ -225,6 +225,7 @@ impl Analyzer {
     /// [`pulse_pair`](Self::pulse_pair) for `epochs` taken two by two (up to eight, the last
     /// possibly alone), in one batch transform.
     pub(crate) fn pulse_pairs(&mut self, x: &[f32], x0: usize, epochs: &[Epoch], out: &mut Vec<Pulse>) {
+        debug_assert!(epochs.len() <= 8, "a batch holds four pairs");
         let rate = ANALYSIS_RATE_HZ as f64;
         let span = |e: &Epoch| (e.2 - x0, e.3);
         let mut pairs = [((0, 0), None); 4];

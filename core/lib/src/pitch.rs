@@ -136,6 +136,9 @@ struct Prepared {
     needs_ac: bool,
 }
 
+/// Most frame pairs a batch holds (those that need no transform included).
+const MAX_BATCH_PAIRS: usize = 64;
+
 /// A frame pair waiting for its batch: what `prepare` found, and the pair's lane in the batch
 /// transform when either frame needs its autocorrelation.
 #[derive(Debug, Clone, Copy)]
@@ -250,7 +253,9 @@ impl PitchTracker {
             }
             batch.push(PendingPair { pair, lane });
             i += 2;
-            if lanes == 4 || i >= n_frames {
+            // A batch closes when its four lanes are taken, and early at the end, while no
+            // lane is (nothing waits), or after many silent pairs (the wait stays bounded).
+            if lanes == 4 || lanes == 0 || i >= n_frames || batch.len() >= MAX_BATCH_PAIRS {
                 self.finish_batch(&batch, lanes, &mut candidates, &mut periodicity, &mut peak_fractions);
                 batch.clear();
                 lanes = 0;
