@@ -105,6 +105,19 @@
 //! the speaker's labels (an enrolment, i.e. training) or a convention that parts the sounds
 //! better and still follows real speech: the power spectra over 0–4 kHz reach 72 % with MAP
 //! but lose edges~F2 on arctic.
+//!
+//! A warped frequency axis (session nine, a scratch experiment; nothing of it is in the
+//! library). Each bin keeps its mass, but its cell is placed on a warped axis scaled so that
+//! the band edge stays where it is. The warps were mel ln(1 + f/700), ln(1 + f/1400), ERB
+//! rate and ln(1 + f/100); each was crossed with magnitude or power, pre-emphasis 0 / 0.5 /
+//! 0.8 / 0.97 and bands of 2.5 / 3.5 / 4 kHz, 120 models in all. Each was built as the
+//! built-in is, from the six training voices. Mel with the committed convention (magnitude,
+//! 0.97, 0–2.5 kHz) reached 55.0 % held out (unadapted 53.8) with arctic 0.68 / 0.52,
+//! against 48.1 % and 0.60 / 0.52 unwarped. The best held-out figure of the 120 was 69.4 %
+//! (mel, power, no pre-emphasis, 0–3.5 kHz), but there edges~F2 on arctic is −0.37. No
+//! combination that keeps arctic at ≥ 0.5 / ≥ 0.4 passed 55 %. The ceiling shows even on the
+//! voices a model was built from, classified in-sample after adaptation: 64.6 % for the
+//! committed model, and at most 86.2 % for any of the 120.
 
 mod accuracy_common;
 
