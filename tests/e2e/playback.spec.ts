@@ -88,6 +88,9 @@ test('the readout follows the AudioContext clock during playback (sync)', async 
 
   await page.getByRole('button', { name: 'Pause' }).click();
   await expect(page.getByRole('button', { name: 'Play' })).toBeEnabled();
+  // While playing, each picture shows the audio of one display frame ahead; the first frame
+  // drawn after the pause shows where the audio stopped, up to that lead earlier.
+  await page.evaluate(() => new Promise((done) => requestAnimationFrame(() => requestAnimationFrame(done))));
   const paused = parseReadout((await page.locator('#readout').textContent()) ?? '');
   await page.waitForTimeout(200);
   const later = parseReadout(await page.locator('#readout').textContent() ?? '');
