@@ -118,6 +118,14 @@
 //! combination that keeps arctic at ≥ 0.5 / ≥ 0.4 passed 55 %. The ceiling shows even on the
 //! voices a model was built from, classified in-sample after adaptation: 64.6 % for the
 //! committed model, and at most 86.2 % for any of the 120.
+//!
+//! Dividing each pulse's spectrum by the speaker's long-term average spectrum raised to γ
+//! (the geometric mean over all of the speaker's pulses, floored 40 dB under its peak; the
+//! spectral form of cepstral mean normalisation) was tried in the same experiment, to take
+//! away the tilt that parts real speech from espeak-ng. With the committed convention and
+//! γ = 1 it reached 55.0 % held out with arctic 0.64 / 0.55. With power and no pre-emphasis
+//! over 0–4 kHz it took arctic's edges~F2 from −0.61 to +0.09 (γ = 0.5) and +0.17 (γ = 1).
+//! Held out it stayed at 62–65 %, and in-sample at 83–84 %.
 
 mod accuracy_common;
 
