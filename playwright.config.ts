@@ -39,7 +39,10 @@ export default defineConfig({
     { name: 'bench', testDir: 'tests/bench', testMatch: '**/*.bench.ts', timeout: 180_000 },
   ],
   webServer: {
-    command: `node node_modules/vite/bin/vite.js preview --host 127.0.0.1 --port ${port} --strictPort`,
+    // --bypass-lock: a run started right after another finds the last server's lock while
+    // that process is still exiting, and Vite would refuse to start; --strictPort still
+    // refuses a port that is really taken.
+    command: `node node_modules/vite/bin/vite.js preview --host 127.0.0.1 --port ${port} --strictPort --bypass-lock`,
     url: `http://127.0.0.1:${port}/`,
     reuseExistingServer: false,
     timeout: 30_000,
