@@ -194,3 +194,29 @@ test('screenshot goldens of the views after analysing a fixture', async ({ page 
   await expect(timeline).toHaveScreenshot('timeline.png', GOLDEN);
   await expect(maps[3]!).toHaveScreenshot('corners-surface.png', GOLDEN);
 });
+
+test('the views follow a change of the device pixel ratio (another screen) without a resize', async ({ page }) => {
+  await page.setViewportSize({ width: 1000, height: 2200 });
+  await openApp(page);
+  const { plane, timeline, maps } = views(page);
+  await analyzeFile(page, ARCTIC);
+  await expect(page.locator('#app')).toHaveAttribute('data-state', 'done');
+  await waitForStats(plane, (s) => s.track > 100);
+  const canvases = [plane, timeline, ...maps, page.locator('#readout-view')];
+  const sizes = () =>
+    Promise.all(canvases.map((c) => c.evaluate((el: HTMLCanvasElement) => [el.width, el.clientWidth, el.clientHeight])));
+  const before = await sizes();
+  for (const [px, css] of before) expect(px).toBe(css);
+  // A screen of twice the density. (Chromium's emulation re-evaluates the media queries
+  // only when the window's size changes too, so the window grows taller; the page's
+  // columns, and so the canvases' CSS sizes, stay as they are: no canvas is resized.)
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Emulation.setDeviceMetricsOverride', { width: 1000, height: 2300, deviceScaleFactor: 2, mobile: false });
+  expect(await page.evaluate(() => window.devicePixelRatio)).toBe(2);
+  await expect
+    .poll(async () => (await sizes()).map(([px, w, h]) => [Math.round((px! / w!) * 10) / 10, w, h]), { timeout: 5_000 })
+    .toEqual(before.map(([, w, h]) => [2, w, h]));
+  // Still drawn after the re-size: the track and the curves are on the sharper canvases too.
+  await waitForStats(plane, (s) => s.track > 100);
+  await waitForStats(timeline, (s) => s.dark > 2_000);
+});

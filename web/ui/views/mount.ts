@@ -16,6 +16,7 @@ import {
   paintTimelineOverlay,
   paintTimelineStatic,
 } from './paint.ts';
+import { onPixelRatioChange } from './pixel-ratio.ts';
 import { trackRasterSource } from './rasters.ts';
 import { heatMapCurrent, heatMapPlan, type HeatMapPlan } from './surfaces.ts';
 import {
@@ -100,6 +101,7 @@ class LayeredCanvas<P extends { width: number; height: number }> {
       this.observedSize = this.clientSize();
       this.invalidate();
     }).observe(canvas);
+    onPixelRatioChange(() => this.invalidate());
   }
 
   get plan(): P | null {

@@ -7,6 +7,8 @@
 // playback. The readout's text stays in the DOM, as the fallback content of the canvas (read
 // by assistive technology and tests, and never laid out), and the canvas shows it.
 
+import { onPixelRatioChange } from './pixel-ratio.ts';
+
 /** Between fields: a line may break after one (its dot stays at the end of the line). */
 export const READOUT_SEPARATOR = ' · ';
 
@@ -147,6 +149,7 @@ export class ReadoutCanvas {
 
   constructor(readonly canvas: HTMLCanvasElement) {
     new ResizeObserver(() => this.resize()).observe(canvas);
+    onPixelRatioChange(() => this.resize());
   }
 
   /** Shows `text` (the same text again draws nothing). */
