@@ -15,6 +15,7 @@ import { showLevel, TailOverlay } from '../voice/plane.ts';
 import { floatWav } from '../../shared/wav.ts';
 import { mountMomentPlane } from '../views/mount.ts';
 import { PARAMS, TRACK_COLOR } from '../views/colors.ts';
+import { READOUT_SEPARATOR, ReadoutCanvas } from '../views/readout.ts';
 import { LIVE_FIELDS, LIVE_ROW } from '../../shared/voice-protocol.ts';
 
 function $(id: string): HTMLElement {
@@ -55,6 +56,17 @@ let latencyMax_ms = -Infinity;
 const frameIntervals_ms: number[] = [];
 let lastFrame_ms = 0;
 let framesSinceIntervalShown = 0;
+/**
+ * The readout as on the Animate page: its text drawn on a canvas, kept in the DOM only as the
+ * canvas' fallback content (a text change in the page would lay it out, at 60 frames a second).
+ */
+const readoutText = document.createTextNode('');
+$('readout').replaceChildren(readoutText);
+const readoutView = new ReadoutCanvas($('readout-view') as HTMLCanvasElement);
+let shownReadout = '';
+/** Frames since the latency figure was last written (it is written a few times a second). */
+let framesSinceLatencyShown = 0;
+let shownLatency = '';
 let dropped = {
   quanta: 0,
   dropped: 0,
@@ -270,19 +282,31 @@ function frame(now_ms: number): void {
     mouth.draw({ jaw: values[0], flare: values[1], edges: values[2], corners: values[3] });
     drawnMouth = values;
   }
-  const readout = $('readout');
-  readout.textContent = PARAMS.map((p, i) => `${p} ${values[i]!.toFixed(2)}`).join('  ');
-  PARAMS.forEach((p, i) => readout.setAttribute(`data-${p}`, values[i]!.toFixed(4)));
+  const text = PARAMS.map((p, i) => `${p} ${values[i]!.toFixed(2)}`).join(READOUT_SEPARATOR);
+  if (text !== shownReadout) {
+    shownReadout = text;
+    readoutText.data = text;
+    readoutView.show(text);
+    const readout = $('readout');
+    PARAMS.forEach((p, i) => readout.setAttribute(`data-${p}`, values[i]!.toFixed(4)));
+  }
   if (mic && undrawn.length) {
     // The frame is drawn now: stamp it with the audio clock.
     const drawnAt_s = mic.context.currentTime;
     for (const entered of undrawn) addLatency((drawnAt_s - entered) * 1000);
     undrawn.length = 0;
     if (latencies_ms.length > 2 * KEEP_LATENCIES) latencies_ms.splice(0, latencies_ms.length - KEEP_LATENCIES);
+  }
+  if (latencyCount > 0 && ++framesSinceLatencyShown >= 15) {
+    framesSinceLatencyShown = 0;
     const med = latencyQuantile(0.5);
     const p95 = latencyQuantile(0.95);
-    $('latency').textContent = `median ${med.toFixed(1)} ms, 95 % ${p95.toFixed(1)} ms (${latencyCount} pulses)`;
-    app.dataset['latencyMedianMs'] = med.toFixed(2);
+    const text = `median ${med.toFixed(1)} ms, 95 % ${p95.toFixed(1)} ms (${latencyCount} pulses)`;
+    if (text !== shownLatency) {
+      shownLatency = text;
+      $('latency').textContent = text;
+      app.dataset['latencyMedianMs'] = med.toFixed(2);
+    }
   }
   // The median display frame, twice a second or so (it sorts the intervals).
   if (frameIntervals_ms.length > 10 && ++framesSinceIntervalShown >= 30) {
