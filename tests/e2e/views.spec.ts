@@ -220,3 +220,22 @@ test('the views follow a change of the device pixel ratio (another screen) witho
   await waitForStats(plane, (s) => s.track > 100);
   await waitForStats(timeline, (s) => s.dark > 2_000);
 });
+
+test('the readout draws its text on its canvas once a file is analysed', async ({ page }) => {
+  await openApp(page);
+  await analyzeFile(page, ARCTIC);
+  await expect(page.locator('#app')).toHaveAttribute('data-state', 'done');
+  const readout = page.locator('#readout-view');
+  await expect(page.locator('#readout')).toHaveText(/^0\.000 s · jaw /);
+  // The text's pixels (the canvas is transparent around them), on as many rows as it needs.
+  const inked = () =>
+    readout.evaluate((el: HTMLCanvasElement) => {
+      const { data } = el.getContext('2d')!.getImageData(0, 0, el.width, el.height);
+      let n = 0;
+      for (let i = 3; i < data.length; i += 4) if (data[i]! > 128) n++;
+      return n;
+    });
+  await expect.poll(inked, { timeout: 5_000 }).toBeGreaterThan(300);
+  const box = await readout.evaluate((el: HTMLCanvasElement) => [el.height, el.clientHeight]);
+  expect(box[0]).toBe(box[1]);
+});

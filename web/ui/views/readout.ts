@@ -158,12 +158,20 @@ export class ReadoutCanvas {
     if (!this.ctx) return; // drawn on the first resize
     const rows = readoutRows(text, this.cell.columns);
     // Another number of rows: the canvas' height follows (a layout, rare), and the resize draws.
-    if (this.shown && rows.length !== this.shown.length) this.fit(rows.length);
+    if (this.shown && rows.length !== this.shown.length) this.fit(rows);
     else this.paint(rows);
   }
 
-  private fit(rows: number): void {
-    this.canvas.style.height = `${rows * this.cell.height + 2 * PAD_Y_PX}px`;
+  /**
+   * Gives the canvas the height of `rows` (its resize then redraws it at the new size) and
+   * draws them now: when the height does not change after all (a CSS limit), no resize comes.
+   */
+  private fit(rows: string[]): void {
+    // The canvas' borders are inside its CSS height (border-box); its client height is not.
+    const borders_px = this.canvas.offsetHeight - this.canvas.clientHeight;
+    this.canvas.style.height = `${rows.length * this.cell.height + 2 * PAD_Y_PX + borders_px}px`;
+    this.shown = null;
+    this.paint(rows);
   }
 
   /** Size, font and colour from the canvas' CSS (a ResizeObserver callback: layout is current). */
@@ -187,7 +195,7 @@ export class ReadoutCanvas {
     this.cell = { width, height, columns: Math.max(1, Math.floor((clientWidth - 2 * PAD_X_PX) / width)) };
     this.shown = null;
     const rows = readoutRows(this.text, this.cell.columns);
-    if (this.text && Math.abs(rows.length * height + 2 * PAD_Y_PX - clientHeight) > 0.5) this.fit(rows.length);
+    if (this.text && Math.abs(rows.length * height + 2 * PAD_Y_PX - clientHeight) > 0.5) this.fit(rows);
     else this.paint(rows);
   }
 
