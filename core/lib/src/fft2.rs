@@ -56,6 +56,15 @@ impl Plan {
     }
 }
 
+/// Bin k of the two real signals a and b of a pair transform, from its bin k (`z`) and the
+/// conjugate of its bin N − k (`zc`): A = (z + zc) / 2, B = (z − zc) / 2i.
+#[inline]
+fn separate(z: Complex<f32>, zc: Complex<f32>) -> (Complex<f32>, Complex<f32>) {
+    let a = (z + zc) * 0.5;
+    let d = (z - zc) * 0.5;
+    (a, Complex::new(d.im, -d.re))
+}
+
 /// A pair transform of one length; owns its plans and buffers.
 pub struct RealPairFft {
     forward: Plan,
@@ -99,11 +108,7 @@ impl RealPairFft {
     #[inline]
     pub fn split(&self, k: usize) -> (Complex<f32>, Complex<f32>) {
         let n = self.buf.len();
-        let z = self.buf[k];
-        let zc = self.buf[if k == 0 { 0 } else { n - k }].conj();
-        let a = (z + zc) * 0.5;
-        let d = (z - zc) * 0.5;
-        (a, Complex::new(d.im, -d.re))
+        separate(self.buf[k], self.buf[if k == 0 { 0 } else { n - k }].conj())
     }
 
     /// After [`forward`](Self::forward): replace the buffer by the (unnormalised) inverse
@@ -124,12 +129,10 @@ impl RealPairFft {
         let (low, high) = self.buf.split_at_mut(n / 2 + 1);
         // Bin k (1 ≤ k ≤ N/2) pairs with bin N − k: in `high` (at N − k − N/2 − 1) but for
         // k = N/2, which pairs with itself. Writing bin k never clobbers a bin a later k
-        // still reads (those are above k). The operations of `split`.
+        // still reads (those are above k).
         for (k, z) in low.iter_mut().enumerate().skip(1) {
             let zc = if k == n - k { *z } else { high[n - k - (n / 2 + 1)] }.conj();
-            let a = (*z + zc) * 0.5;
-            let d = (*z - zc) * 0.5;
-            *z = power((a, Complex::new(d.im, -d.re)));
+            *z = power(separate(*z, zc));
         }
         inspect(&self.buf[..=n / 2]);
         for k in n / 2 + 1..n {
@@ -287,16 +290,12 @@ impl LanesX4 {
         );
     }
 
-    /// See [`PairsX4::split`]: the operations of [`RealPairFft::split`] on lane `lane`.
+    /// See [`PairsX4::split`]: [`RealPairFft::split`] on lane `lane`.
     #[inline]
     pub fn split(&self, lane: usize, k: usize) -> (Complex<f32>, Complex<f32>) {
         let n = self.re.len();
         let at = |k: usize| Complex::new(self.re[k].0[lane], self.im[k].0[lane]);
-        let z = at(k);
-        let zc = at(if k == 0 { 0 } else { n - k }).conj();
-        let a = (z + zc) * 0.5;
-        let d = (z - zc) * 0.5;
-        (a, Complex::new(d.im, -d.re))
+        separate(at(k), at(if k == 0 { 0 } else { n - k }).conj())
     }
 
     /// See [`PairsX4::autocorrelate_inspecting`]: the separation and power spectra of
