@@ -43,22 +43,9 @@ impl FrameAnalyzer {
         FrameAnalyzer { rate_hz, window, fft: RealPairFftX4::new(n_fft) }
     }
 
-    /// Features of the frames centred at samples `centre_a` and `centre_b` (one transform for
-    /// both); each frame's level comes from the `hop` samples around its centre.
-    pub fn frame_pair(
-        &mut self,
-        x: &[f32],
-        centre_a: usize,
-        centre_b: usize,
-        hop: usize,
-    ) -> (FrameSpectrum, FrameSpectrum) {
-        let mut out = [(SILENT_SPECTRUM, SILENT_SPECTRUM); 4];
-        self.frame_pairs(x, &[(centre_a, centre_b)], hop, &mut out);
-        out[0]
-    }
-
-    /// [`frame_pair`](Self::frame_pair) for up to four pairs of centres at once (one batch
-    /// transform): the features of pair j go to `out[j]`.
+    /// Features of the frames centred at each pair of samples in `centres` (up to four pairs,
+    /// in one batch transform): those of pair j go to `out[j]`. Each frame's level comes from
+    /// the `hop` samples around its centre.
     pub fn frame_pairs(
         &mut self,
         x: &[f32],
@@ -90,7 +77,7 @@ impl FrameAnalyzer {
         let window = &self.window;
         for lane in 0..4 {
             let Some(&(centre_a, centre_b)) = centres.get(lane) else {
-                self.fft.set_with(lane, |_| (0.0, 0.0));
+                self.fft.set(lane, None, None);
                 continue;
             };
             if inside(centre_a) && inside(centre_b) {
