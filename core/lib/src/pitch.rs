@@ -307,9 +307,7 @@ impl PitchTracker {
                 match pending.lane {
                     Some(lane) if prep.needs_ac => {
                         peak_fractions.push(fractions[lane][slot]);
-                        let mut ac = std::mem::take(&mut self.ac);
-                        self.fft.autocorrelation(lane, slot, &mut ac);
-                        self.ac = ac;
+                        self.fft.autocorrelation(lane, slot, &mut self.ac);
                         periodicity.push(self.candidates(&mut candidates.all));
                     }
                     _ => {
