@@ -161,11 +161,8 @@ export function mountFlow(options: FlowOptions): Flow {
   const models = new Map<string, string>();
   let lastFrame = -1;
   let lastReadout = '';
-  /** The readout's one text node, rewritten in place (setting `value` makes a new node each frame). */
-  const readoutText = document.createTextNode('');
-  el.readout.replaceChildren(readoutText);
   /** What the readout shows on screen: its text on a canvas (views/readout.ts says why). */
-  const readoutView = new ReadoutCanvas(el.readoutView);
+  const readoutView = new ReadoutCanvas(el.readoutView, el.readout);
   /** The model the last timeline was built with. */
   let shownModel: ModelJson = null;
   let videoStopLate_s: number | null = null;
@@ -253,7 +250,6 @@ export function mountFlow(options: FlowOptions): Flow {
       `${t.toFixed(3)} s · jaw ${pose.jaw.toFixed(3)} · flare ${pose.flare.toFixed(3)} · ` +
       `edges ${pose.edges.toFixed(3)} · corners ${pose.corners.toFixed(3)}`;
     if (text !== lastReadout) {
-      readoutText.data = text;
       readoutView.show(text);
       el.readout.dataset['frame'] = String(k);
       el.readout.dataset['timeS'] = String(t);

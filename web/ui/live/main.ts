@@ -60,9 +60,7 @@ let framesSinceIntervalShown = 0;
  * The readout as on the Animate page: its text drawn on a canvas, kept in the DOM only as the
  * canvas' fallback content (a text change in the page would lay it out, at 60 frames a second).
  */
-const readoutText = document.createTextNode('');
-$('readout').replaceChildren(readoutText);
-const readoutView = new ReadoutCanvas($('readout-view') as HTMLCanvasElement);
+const readoutView = new ReadoutCanvas($('readout-view') as HTMLCanvasElement, $('readout'));
 let shownReadout = '';
 /** Frames since the latency figure was last written (it is written a few times a second). */
 let framesSinceLatencyShown = 0;
@@ -285,7 +283,6 @@ function frame(now_ms: number): void {
   const text = PARAMS.map((p, i) => `${p} ${values[i]!.toFixed(2)}`).join(READOUT_SEPARATOR);
   if (text !== shownReadout) {
     shownReadout = text;
-    readoutText.data = text;
     readoutView.show(text);
     const readout = $('readout');
     PARAMS.forEach((p, i) => readout.setAttribute(`data-${p}`, values[i]!.toFixed(4)));

@@ -147,17 +147,23 @@ export class ReadoutCanvas {
   /** CSS px: a cell's width (a monospace advance, unrounded) and height, and the cells across. */
   private cell = { width: 8, height: 16, columns: 1 };
 
-  constructor(readonly canvas: HTMLCanvasElement) {
+  /** The text in the DOM: one node, rewritten in place (setting `value` makes a node each time). */
+  private readonly fallbackText = document.createTextNode('');
+
+  /** `fallback`: the element inside the canvas that holds the text for assistive technology. */
+  constructor(readonly canvas: HTMLCanvasElement, fallback: HTMLElement) {
+    fallback.replaceChildren(this.fallbackText);
     new ResizeObserver(() => this.resize()).observe(canvas);
     onPixelRatioChange(() => this.resize());
   }
 
-  /** Shows `text` (the same text again draws nothing). */
+  /** Shows `text`, on the canvas and in the fallback (the same text again draws nothing). */
   show(text: string): void {
     this.text = text;
+    this.fallbackText.data = text;
     if (!this.ctx) return; // drawn on the first resize
     const rows = readoutRows(text, this.cell.columns);
-    // Another number of rows: the canvas' height follows (a layout, rare), and the resize draws.
+    // Another number of rows: the canvas takes their height, and they are drawn at once.
     if (this.shown && rows.length !== this.shown.length) this.fit(rows);
     else this.paint(rows);
   }
